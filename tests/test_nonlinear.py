@@ -58,6 +58,12 @@ def test_classifies_known_signals():
     gro = analyse_run(_fake(t, 1e-4 * np.exp(0.2 * t) * np.sin(w * t)))
     assert gro.kind == "growing" and gro.persists
     assert analyse_run(_fake(t, 1e-9 * np.sin(w * t))).kind == "decays"
+    # a decay (1.5e-5 m at the start of the window, t = 12 s) that ends in a slowly rising wiggle below
+    # amplitude_tol (1e-5 m; here a second mode of 3e-7 m) has died out; the same wiggle at 3e-5 m has not
+    fall = 1.5e-5 * np.exp(-1.5 * (t - 12.0)) * np.sin(w * t)
+    wiggle = np.exp(0.1 * (t - 12.0)) * np.sin(2 * math.pi * 3.37 * t)
+    assert analyse_run(_fake(t, fall + 3e-7 * wiggle)).kind == "decays"
+    assert analyse_run(_fake(t, fall + 3e-5 * wiggle)).persists
     beat = analyse_run(_fake(t, 2e-3 * np.sin(w * t) + 2e-3 * np.sin(2 * math.pi * 3.37 * t)))
     assert beat.kind == "not-periodic" and beat.persists
     # flange contact share: the force is on while |y| > 3 mm, a known fraction of each cycle

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._compiled import arg, njit
+
 from .track import G
 
 NORMAL_LOAD_MODES = ("paper", "axle")
@@ -74,11 +76,39 @@ def gravitational_stiffness(p, normal_load):
     return normal_load * lam / a, normal_load * a * lam
 
 
+@njit
+def flange1(y, active, held, delta, Kr):
+    """Eq. 23 at one wheelset: flange force ``F_t`` [N] and slope ``dF_t/dy`` [N/m].
+
+    A dead-band spring: zero for ``|y| <= delta``, ``K_r (|y| - delta) sign(y)``
+    beyond. With ``held`` the contact is fixed by ``active`` in {-1, 0, +1}
+    instead of following ``y`` (the linear extension ``K_r (y -+ delta)`` of the
+    closed side, or open). The one place Eq. 23 is written; :func:`flange_force`
+    and the compiled model kernel call it.
+    """
+    if held:
+        if active != 0.0:
+            return Kr * (y - active * delta), Kr
+        return 0.0, 0.0
+    if y > delta:
+        return Kr * (y - delta), Kr
+    if y < -delta:
+        return Kr * (y + delta), Kr
+    return 0.0, 0.0
+
+
+@njit
+def _flange_many(y, active, held, delta, Kr, F, dF):
+    for i in range(y.shape[0]):
+        F[i], dF[i] = flange1(y[i], active[i], held, delta, Kr)
+
+
 def flange_force(p, y, active=None):
     """Flange contact force F_t and its derivative (Eq. 23, Ahmadian & Yang).
 
     A dead-band spring: zero for ``|y| <= delta``, ``K_r (|y| - delta) sign(y)``
-    beyond. It enters the wheelset's lateral equation as ``-F_t``.
+    beyond (:func:`flange1` element by element). It enters the wheelset's
+    lateral equation as ``-F_t``.
 
     Parameters
     ----------
@@ -97,13 +127,9 @@ def flange_force(p, y, active=None):
         Its slope [N/m] (``K_r`` in contact, 0 otherwise).
     """
     y = np.asarray(y, dtype=float)
-    if active is None:
-        ay = np.abs(y)
-        if ay.max(initial=0.0) <= p.delta:  # inside the clearance (the usual case): no force
-            return np.zeros(y.shape), np.zeros(y.shape)
-        closed = ay > p.delta
-        F = np.where(closed, p.Kr * (y - np.copysign(p.delta, y)), 0.0)
-    else:
-        closed = active != 0
-        F = np.where(closed, p.Kr * (y - active * p.delta), 0.0)
-    return F, np.where(closed, p.Kr, 0.0)
+    shape = y.shape if active is None else np.broadcast_shapes(y.shape, np.shape(active))
+    yy = arg(np.broadcast_to(y, shape).ravel())
+    act = np.zeros(yy.shape) if active is None else arg(np.broadcast_to(np.asarray(active, float), shape).ravel())
+    F, dF = np.empty_like(yy), np.empty_like(yy)
+    _flange_many(yy, act, active is not None, float(p.delta), float(p.Kr), F, dF)
+    return F.reshape(shape), dF.reshape(shape)

@@ -17,7 +17,11 @@ Narayanan / Dukkipati et al.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from ._compiled import arg, njit
 
 CREEP_MODELS = ("linear", "heuristic")
 
@@ -101,40 +105,98 @@ def kalker_wheel_forces(p, kappa):
     return G0, G1, g
 
 
-def saturation(beta):
-    """Heuristic creep saturation coefficient alpha(beta) and its derivative (Eq. 10).
+@njit
+def saturation1(beta):
+    """Eq. 10 at one value: ``(alpha, dalpha/dbeta)`` of the nonlinearity ``beta >= 0`` [-].
 
     ``alpha = 1 - beta/3 + beta^2/27`` for ``beta <= 3`` and ``1/beta`` above;
-    the two branches join with equal value and slope at ``beta = 3``.
+    the two branches join with equal value and slope at ``beta = 3``. This is
+    the one place the law is written; :func:`saturation` and the compiled model
+    kernel (:mod:`railhunt.models.kernel`) call it.
+    """
+    if beta <= 3.0:
+        return 1.0 - beta * (1.0 / 3.0 - beta / 27.0), beta * (2.0 / 27.0) - 1.0 / 3.0
+    return 1.0 / beta, -1.0 / (beta * beta)
+
+
+@njit
+def beta1(F, G, muN, grad):
+    """Eqs. 11-12 for one wheelset: its nonlinearity beta, and ``grad = dbeta/dw`` written in place.
 
     Parameters
     ----------
-    beta : ndarray
+    F : ndarray, shape ``(4,)``
+        Kalker wheel forces ``(F*_Lx, F*_Ly, F*_Rx, F*_Ry)`` [N].
+    G : ndarray, shape ``(4, k)``
+        Their derivative over ``k`` variables (e.g. ``w``, or the speed: ``k = 1``).
+    muN : float
+        Friction limit mu N of one wheel [N].
+    grad : ndarray, shape ``(k,)``
+        Output: ``dbeta`` over the same variables [1/unit]. Where a wheel's
+        force vanishes the (sub)gradient of its magnitude is taken as 0; the
+        term it multiplies vanishes there too. A zero-length ``grad`` skips it.
+    """
+    nL = math.sqrt(F[0] * F[0] + F[1] * F[1])
+    nR = math.sqrt(F[2] * F[2] + F[3] * F[3])
+    scale = 1.0 / (2.0 * muN)
+    if grad.shape[0]:
+        uLx = F[0] / nL if nL > 0 else 0.0
+        uLy = F[1] / nL if nL > 0 else 0.0
+        uRx = F[2] / nR if nR > 0 else 0.0
+        uRy = F[3] / nR if nR > 0 else 0.0
+        for c in range(grad.shape[0]):   # d|F_j|/dv = u_j . dF_j/dv with the unit vector u_j
+            grad[c] = (uLx * G[0, c] + uLy * G[1, c] + uRx * G[2, c] + uRy * G[3, c]) * scale
+    return (nL + nR) * scale
+
+
+@njit
+def _saturation_many(beta, alpha, dalpha):
+    for i in range(beta.shape[0]):
+        alpha[i], dalpha[i] = saturation1(beta[i])
+
+
+@njit
+def _beta_many(F, G, muN, beta, grad):
+    for i in range(F.shape[0]):
+        beta[i] = beta1(F[i], G[i], muN, grad[i])
+
+
+def saturation(beta):
+    """Heuristic creep saturation coefficient alpha(beta) and its derivative (Eq. 10).
+
+    ``alpha = 1 - beta/3 + beta^2/27`` for ``beta <= 3`` and ``1/beta`` above
+    (:func:`saturation1` element by element).
+
+    Parameters
+    ----------
+    beta : array_like
         Non-dimensional creep force magnitude, >= 0 [-].
 
     Returns
     -------
-    alpha, dalpha_dbeta : ndarray
+    alpha, dalpha_dbeta : ndarray (float for a scalar ``beta``)
     """
-    beta = np.asarray(beta, dtype=float)
-    if beta.max(initial=0.0) <= 3.0:  # the usual case: the polynomial branch only
-        return 1.0 - beta * (1.0 / 3.0 - beta / 27.0), beta * (2.0 / 27.0) - 1.0 / 3.0
-    low = beta <= 3.0
-    inv = 1.0 / np.maximum(beta, 3.0)
-    alpha = np.where(low, 1.0 - beta * (1.0 / 3.0 - beta / 27.0), inv)
-    dalpha = np.where(low, beta * (2.0 / 27.0) - 1.0 / 3.0, -inv * inv)
-    return alpha, dalpha
+    b = np.asarray(beta, dtype=float)
+    flat = arg(b.ravel())
+    alpha, dalpha = np.empty_like(flat), np.empty_like(flat)
+    _saturation_many(flat, alpha, dalpha)
+    if b.ndim == 0:
+        return float(alpha[0]), float(dalpha[0])
+    return alpha.reshape(b.shape), dalpha.reshape(b.shape)
 
 
 def beta_and_gradient(Fstar, G, muN, gradient: bool = True):
     """Nonlinearity beta of a wheelset (Eqs. 11-12) and its gradient over ``w``.
 
+    (:func:`beta1` for each wheelset of the batch.)
+
     Parameters
     ----------
     Fstar : ndarray, shape ``S + (4,)``
         Kalker wheel forces ``(F*_Lx, F*_Ly, F*_Rx, F*_Ry)`` [N].
-    G : ndarray, shape ``S + (4, 4)``
-        Their gradient over ``w`` (from :func:`kalker_wheel_forces`).
+    G : ndarray, shape ``S + (4, k)`` (or broadcastable to it)
+        Their gradient over ``w`` (``k = 4``, from :func:`kalker_wheel_forces`)
+        or over any other ``k`` variables.
     muN : float
         Friction limit mu N of one wheel [N].
     gradient : bool
@@ -143,16 +205,17 @@ def beta_and_gradient(Fstar, G, muN, gradient: bool = True):
     Returns
     -------
     beta : ndarray, shape ``S``
-    dbeta_dw : ndarray, shape ``S + (4,)``
+    dbeta : ndarray, shape ``S + (k,)``
         Where a wheel's force vanishes, the (sub)gradient of its magnitude is
         taken as 0; the term it multiplies vanishes there too.
     """
-    F = Fstar.reshape(Fstar.shape[:-1] + (2, 2))                # (wheel L/R, component x/y)
-    norm = np.sqrt(F[..., 0] ** 2 + F[..., 1] ** 2)              # S + (2,): |F*_L|, |F*_R|
-    beta = (norm[..., 0] + norm[..., 1]) / (2.0 * muN)
-    if not gradient:
-        return beta, None
-    # d|F_j|/dw = u_j . dF_j/dw with the unit vector u_j (0 where the force vanishes)
-    u = (F / np.where(norm > 0, norm, np.inf)[..., None]).reshape(Fstar.shape)
-    grad = (u[..., None, :] @ G)[..., 0, :]
-    return beta, grad / (2.0 * muN)
+    Fstar = np.asarray(Fstar, dtype=float)
+    G = np.asarray(G, dtype=float)
+    S = Fstar.shape[:-1]
+    k = G.shape[-1] if gradient else 0
+    F = arg(Fstar.reshape(-1, 4))
+    Gb = arg(np.broadcast_to(G, S + (4, G.shape[-1])).reshape(-1, 4, G.shape[-1]))
+    beta = np.empty(F.shape[0])
+    grad = np.empty((F.shape[0], k))
+    _beta_many(F, Gb, float(muN), beta, grad)
+    return beta.reshape(S), (grad.reshape(S + (k,)) if gradient else None)

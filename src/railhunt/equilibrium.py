@@ -1,8 +1,9 @@
 """Steady (equilibrium) states x0 with f(x0) = 0 on tangent and curved track.
 
 At equilibrium all rates vanish, so x0 = (q0, 0) and the n_dof equations
-Q(q0, 0; V) = 0 are solved for q0. Many speeds are solved at once by a
-damped Newton iteration with the exact Jacobian (vectorised over speed);
+Q(q0, 0; V) = 0 are solved for q0. Many speeds are solved in one call by a
+damped Newton iteration with the exact Jacobian (a compiled loop over the
+speeds, :func:`railhunt.models.kernel.newton_many`);
 a point where it fails is retried with :func:`scipy.optimize.root`
 (MINPACK ``hybrj``), continued from its converged neighbour in speed.
 
@@ -19,6 +20,8 @@ import numpy as np
 from scipy import optimize
 
 from .errors import NoEquilibriumError
+from .models import kernel
+from ._compiled import arg
 from .models.base import TruckModel, check_speed
 
 #: Step halvings tried before a full Newton step is taken regardless.
@@ -123,96 +126,36 @@ def _copy(out):
 
 def _newton(model: TruckModel, V: np.ndarray, q: np.ndarray, max_iter: int = 40, contact_set=None,
             y_bound: float | None = None):
-    """Damped Newton on Q(q, 0; V) = 0, vectorised over the speeds ``V``.
+    """Damped Newton on Q(q, 0; V) = 0 at each of the speeds ``V`` (compiled: :func:`kernel.newton_many`).
 
     Converged where the residual is below :data:`RESIDUAL_TOL` or the Newton
     step has shrunk to rounding level; a step that does not reduce the
     residual is halved (for that speed only) up to :data:`LINE_SEARCH_STEPS`
     times. With ``y_bound`` [m], a speed whose iterate has a wheelset further
     than that from the track centre is given up (not converged); with a
-    ``contact_set``, only the wheelsets whose flange it holds open count.
+    ``contact_set``, only the wheelsets whose flange it holds open count. A
+    speed whose Newton matrix is singular stops there (not converged).
+
+    Returns
+    -------
+    x, res, done, dQ, info
+        States ``(len(V), n_states)``, residuals, converged flags, dQ/dx and the
+        per-wheelset ``alpha``, ``beta``, ``flange_force``, ``creep_force``.
     """
-    n = model.n_dof
-    x = np.zeros(V.shape + (2 * n,))
-    x[..., :n] = q
-    inv_mass = 1.0 / model.mass
-    cs_all = None if contact_set is None else np.asarray(contact_set, float)
-
-    def evaluate(xx, idx):  # idx None: every speed
-        VV = V if idx is None else V[idx]
-        cs = cs_all if (idx is None or cs_all is None) else cs_all[idx]
-        if len(VV) == 1:  # one speed: the model's unbatched path is the quicker
-            Q1, dQ1, inf1 = model.evaluate(xx[0], float(VV[0]), details=True,
-                                           contact_set=None if cs is None else cs[0])
-            return Q1[None], dQ1[None], {k: v[None] for k, v in inf1.items()}
-        return model.evaluate(xx, VV, details=True, contact_set=cs)
-
-    def residual(QQ):
-        return np.abs(QQ * inv_mass).max(axis=-1)
-
-    Q, dQ, info = evaluate(x, None)
-    res = residual(Q)
-    done = res < RESIDUAL_TOL
-    given_up = np.zeros(len(V), bool)
-    watch = None if cs_all is None else cs_all == 0
-
-    def far_out(xx, idx):
-        far = np.abs(xx[:, model.iy]) > y_bound
-        if watch is not None:
-            far &= watch if idx is None else watch[idx]
-        return far.any(axis=-1)
-
-    if y_bound is not None:  # (after this, each accepted trial point is checked)
-        given_up |= ~done & far_out(x, None)
-    for _ in range(max_iter):
-        active = ~done & ~given_up
-        if not active.any():
-            break
-        act = None if active.all() else np.flatnonzero(active)
-        sel = slice(None) if act is None else act
-        try:
-            step = -np.linalg.solve(dQ[sel, :, :n], Q[sel, :, None])[..., 0]
-        except np.linalg.LinAlgError:
-            break
-        # trial points: the full step for every active speed, then halved for those it did not improve
-        idx = np.flatnonzero(active)  # the speeds still trying
-        t = np.ones(idx.size)
-        todo = np.arange(idx.size)
-        for _ls in range(LINE_SEARCH_STEPS + 1):
-            whole = todo.size == len(V)
-            last = _ls == LINE_SEARCH_STEPS
-            if last:  # no halving helped: take the full (semi-smooth) Newton step
-                t[todo] = 1.0
-            xt = x[idx] if not whole else x.copy()
-            xt[:, :n] += t[todo, None] * step[todo]
-            Qt, dQt, it = evaluate(xt, None if whole else idx)
-            rt = residual(Qt)
-            better = (rt < res[idx]) | (rt < RESIDUAL_TOL)
-            if last:
-                better[:] = True
-            if y_bound is not None:  # a trial far out is taken, and the speed given up at once
-                far = far_out(xt, None if whole else idx)
-                given_up[idx[far]] = True
-                better |= far
-            conv = rt < RESIDUAL_TOL
-            if not conv.all():  # or the step has shrunk to rounding level with a residual nearly there
-                small = np.abs(t[todo, None] * step[todo]).max(axis=-1) <= 1e-15 * (
-                    1.0 + np.abs(xt[:, :n]).max(axis=-1))
-                conv |= small & (rt < 1e3 * RESIDUAL_TOL)
-            if whole and better.all():  # the usual case: every full step is taken
-                x, Q, dQ, res, info = xt, Qt, dQt, rt, it
-                done = conv
-                break
-            acc = idx[better]
-            x[acc], Q[acc], dQ[acc], res[acc] = xt[better], Qt[better], dQt[better], rt[better]
-            for key in info:
-                info[key][acc] = it[key][better]
-            done[acc] = conv[better]
-            keep = ~better
-            idx, todo = idx[keep], todo[keep]
-            if todo.size == 0:
-                break
-            t[todo] *= 0.5
+    n, nw = model.n_dof, len(model.iy)
+    N = len(V)
+    held = contact_set is not None
+    cs = arg(np.broadcast_to(np.asarray(contact_set, float), (N, nw))) if held else np.zeros((1, nw))
+    x = np.empty((N, 2 * n))
+    res = np.empty(N)
+    done = np.empty(N, bool)
+    dQ = np.empty((N, n, 2 * n))
+    alpha, beta, force = np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw))
+    creep_force = np.empty((N, nw, 2))
+    kernel.newton_many(arg(V), arg(np.broadcast_to(np.asarray(q, float), (N, n))),
+                       cs, held, -1.0 if y_bound is None else float(y_bound), int(max_iter), LINE_SEARCH_STEPS,
+                       RESIDUAL_TOL, model.kernel_data(), x, res, done, dQ, alpha, beta, force, creep_force)
+    info = {"alpha": alpha, "beta": beta, "flange_force": force, "creep_force": creep_force}
     return x, res, done, dQ, info
 
 

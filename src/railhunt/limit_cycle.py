@@ -13,7 +13,8 @@ coordinate, by default the front wheelset's lateral displacement ``y1``:
 
    - ``'decays'``: the deviation is below ``amplitude_tol`` everywhere in the
      window, or the amplitude falls by more than ``rel_tol`` over the window
-     (and from at least 75 % of the cycles to the next);
+     (and from at least 75 % of the cycles to the next, or to a last cycle
+     below ``amplitude_tol``);
    - ``'growing'``: the amplitude rises by more than ``rel_tol`` over the
      window (and from at least 75 % of the cycles to the next);
    - ``'periodic'``: neither, and the periods and amplitudes of the cycles
@@ -261,7 +262,9 @@ def analyse_run(result, coordinate: str | None = None, window: float | None = No
     p_spread = float(np.std(per) / np.mean(per))
     steps = np.diff(amp)
     rising = float(np.mean(steps > 0)) if steps.size else 0.5
-    if rel < -rel_tol and rising <= 1 - MONOTONE_SHARE:
+    # falling over the window, and monotonically -- or to end below amplitude_tol, where what is left
+    # (a beat of two decaying modes, integration noise) counts as died out
+    if rel < -rel_tol and (rising <= 1 - MONOTONE_SHARE or amp[-1] < amplitude_tol):
         kind = "decays"
     elif rel > rel_tol and rising >= MONOTONE_SHARE:
         kind = "growing"

@@ -16,7 +16,9 @@ where ``w_i = (y_i, psi_i, dy_i, dpsi_i)`` is the kinematic vector of wheelset
 ``i``. The suspension matrices come from a list of spring and damper
 elements (coefficient and the gradient of their elongation), so they are
 symmetric by construction. The equations of the wheel-rail contact live in
-:mod:`railhunt.creep` and :mod:`railhunt.contact`; this module only assembles.
+:mod:`railhunt.creep` and :mod:`railhunt.contact`; this module only assembles
+the matrices, and the compiled loop of :mod:`railhunt.models.kernel` applies
+them (and those equations) to states.
 
 All quantities are SI: states in [m], [rad], [m/s], [rad/s].
 """
@@ -29,6 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import contact, creep
+from .._compiled import arg
+from . import kernel
 from ..errors import RailhuntInputError
 from ..options import ModelOptions
 from ..parameters import TruckParameters
@@ -68,6 +72,11 @@ class Element:
     coefficient: float
     gradient: dict
     source: str
+
+
+def _zeros(shape):
+    """A zero array standing in for an absent input (indexed per batch item by the kernel only if used)."""
+    return np.zeros(shape)
 
 
 def check_speed(V):
@@ -256,9 +265,18 @@ class TruckModel:
         A0, A1, A2 = self._A
         self._K = np.vstack([A0, self._LB[0], self._LG[0], A1, A2, self._LB[1], self._LG[1]]).T.copy()
         self._cz = np.concatenate([self._cB, self._cG])
-        self._fflat = self.fidx.ravel()                     # rows of Q that the creep forces enter
-        self._blk_rows = self.fidx[:, :, None]              # (nw, 2, 1): scatter of the creep blocks
-        self._blk_cols = self.widx[:, None, :]              # (nw, 1, 4)
+        # the same, in the layout of the compiled kernel that evaluates them (models/kernel.py)
+        opt = self.options
+        c = np.ascontiguousarray
+        self._kdata = (c(self._K), c(self._b[0]), c(self._b[1]), c(A0), c(A1), c(A2), c(self._B0), c(self._B1),
+                       c(self._G0), c(self._G1), c(self._cz), c(self.iy, dtype=np.int64),
+                       c(self.fidx, dtype=np.int64), c(self.widx, dtype=np.int64), c(self.K_s), c(self.C_s),
+                       c(1.0 / self.mass), float(self._muN), float(p.delta), float(p.Kr),
+                       opt.creep == "heuristic", opt.alpha_jacobian == "exact", bool(opt.flange))
+
+    def kernel_data(self) -> tuple:
+        """The model's arrays in the layout of the compiled kernel (:mod:`railhunt.models.kernel`)."""
+        return self._kdata
 
     def linear_part(self, V):
         """``A(V)`` [shape ``S + (n_dof, n_states)``] and ``b(V)`` [shape ``S + (n_dof,)``]."""
@@ -294,6 +312,9 @@ class TruckModel:
                  track_input=None, speed_derivative: bool = False):
         """Generalized forces Q and, optionally, dQ/dx at states ``x``.
 
+        Computed by the compiled loop :func:`railhunt.models.kernel.forces_many`
+        over the batch, from the matrices of :meth:`_prepare`.
+
         Parameters
         ----------
         x : ndarray, shape ``S + (n_states,)``
@@ -324,83 +345,35 @@ class TruckModel:
         dQ : ndarray, shape ``S + (n_dof, n_states)`` or None
         info : dict (only with ``details``)
         """
-        p, opt = self.params, self.options
         x = np.asarray(x, dtype=float)
         S = x.shape[:-1]
-        n, nw = self.n_dof, len(self.iy)
-        V = np.asarray(V, dtype=float)
-        if V.ndim == 0 and not S:
-            V = float(V)
-            Vc = V
-        else:
-            V = V if V.shape == S else np.broadcast_to(V, S)
-            Vc = V[..., None]
-        inv = 1.0 / Vc
+        n, nw, ns = self.n_dof, len(self.iy), self.n_states
+        N = math.prod(S)
+        xf = arg(x.reshape(N, ns))
+        Vf = arg(np.broadcast_to(np.asarray(V, dtype=float), S).reshape(N))
         if track_input is not None:
-            # wheel-rail terms act on x - s, the suspension [-K_s, -C_s] on x:
-            # Q = A x - A_wr s = A (x - s) + [-K_s, -C_s] s
-            s = self.track_shift(track_input, S)
-            xr = x - s                                               # relative to the rails
+            sf, use_s = arg(self.track_shift(track_input, S).reshape(N, ns)), True
         else:
-            xr = x
-        m = n + 6 * nw
-        Y = xr @ self._K                                             # S + (m + 2n + 6nw,)
-        Q = Y[..., :n] + Vc * Y[..., m:m + n] + (Vc * Vc) * (Y[..., m + n:m + 2 * n] + self._b[1]) + self._b[0]
-        if track_input is not None:
-            Q -= s[..., :n] @ self.K_s.T + s[..., n:] @ self.C_s.T
-        z = Y[..., n:m] + inv * Y[..., m + 2 * n:] + self._cz        # creep forces, Eqs. 7-9 and 13-14
-        Fc = z[..., :2 * nw].reshape(S + (nw, 2))                    # S + (nw, 2)
-        if opt.creep == "heuristic":
-            Gk = self._G0 + self._G1 * inv[..., None] if S else self._G0 + self._G1 * inv   # dF*/dw
-            Fstar = z[..., 2 * nw:].reshape(S + (nw, 4))
-            beta, dbeta = creep.beta_and_gradient(Fstar, Gk[..., None, :, :] if S else Gk, self._muN,
-                                                  gradient=jacobian)
-            alpha, dalpha = creep.saturation(beta)
-            Q[..., self._fflat] += (alpha[..., None] * Fc).reshape(S + (2 * nw,))
+            sf, use_s = _zeros((1, ns)), False
+        if contact_set is not None:
+            csf = arg(np.broadcast_to(np.asarray(contact_set, float), S + (nw,)).reshape(N, nw))
         else:
-            beta = np.zeros(S + (nw,))
-            alpha = np.ones_like(beta)
-            dalpha = dbeta = None
-            Q[..., self._fflat] += z[..., :2 * nw]
-        if opt.flange:
-            Ft, dFt = contact.flange_force(p, xr[..., self.iy], contact_set)
-            Q[..., self.iy] -= Ft
-        dQ = None
-        if jacobian:
-            A0, A1, A2 = self._A
-            if S:
-                Vm = V[..., None, None]
-                dQ = A0 + Vm * A1 + (Vm * Vm) * A2
-                B = self._B0 + self._B1 * inv[..., None]             # S + (2, 4)
-                blk = alpha[..., None, None] * B[..., None, :, :]    # S + (nw, 2, 4)
-            else:
-                dQ = A0 + V * A1 + (V * V) * A2
-                B = self._B0 + self._B1 * inv
-                blk = alpha[:, None, None] * B
-            if dalpha is not None and opt.alpha_jacobian == "exact":
-                blk = blk + Fc[..., :, None] * (dalpha[..., None] * dbeta)[..., None, :]
-            dQ[..., self._blk_rows, self._blk_cols] += blk
-            if opt.flange:
-                dQ[..., self.iy, self.iy] -= dFt
+            csf = _zeros((1, nw))
+        dV = bool(details and speed_derivative)
+        Q = np.empty((N, n))
+        dQ = np.empty((N, n, ns)) if jacobian else _zeros((1, n, ns))
+        alpha, beta, Ft = np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw))
+        Fc = np.empty((N, nw, 2))
+        dQdV = np.empty((N, n)) if dV else _zeros((1, n))
+        kernel.forces_many(xf, Vf, sf, use_s, csf, contact_set is not None, self._kdata, bool(jacobian), dV,
+                           Q, dQ, alpha, beta, Ft, Fc, dQdV)
+        Q = Q.reshape(S + (n,))
+        dQ = dQ.reshape(S + (n, ns)) if jacobian else None
         if details:
-            info = {
-                "alpha": alpha,
-                "beta": beta,
-                "flange_force": Ft if opt.flange else np.zeros_like(alpha),
-                "creep_force": alpha[..., None] * Fc,
-            }
-            if speed_derivative:
-                # d/dV at fixed x: A(V) x + b(V) gives A1 x + 2 V (A2 x + b2); the creep forces
-                # L0 x + L1 x / V give -L1 x / V^2, scaled by alpha, plus Fc dalpha/dbeta dbeta/dV
-                dz = -(inv * inv) * Y[..., m + 2 * n:]
-                dQdV = Y[..., m:m + n] + 2.0 * Vc * (Y[..., m + n:m + 2 * n] + self._b[1])
-                dFc = dz[..., :2 * nw].reshape(S + (nw, 2))
-                if opt.creep == "heuristic":
-                    dFs = dz[..., 2 * nw:].reshape(S + (nw, 4))
-                    _, dbeta_dV = creep.beta_and_gradient(Fstar, dFs[..., :, None], self._muN)
-                    dFc = alpha[..., None] * dFc + Fc * (dalpha * dbeta_dV[..., 0])[..., None]
-                dQdV[..., self._fflat] += dFc.reshape(S + (2 * nw,))
-                info["dQ_dV"] = dQdV
+            info = {"alpha": alpha.reshape(S + (nw,)), "beta": beta.reshape(S + (nw,)),
+                    "flange_force": Ft.reshape(S + (nw,)), "creep_force": Fc.reshape(S + (nw, 2))}
+            if dV:
+                info["dQ_dV"] = dQdV.reshape(S + (n,))
             return Q, dQ, info
         return Q, dQ
 

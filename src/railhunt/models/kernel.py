@@ -1,0 +1,305 @@
+"""Compiled (numba) evaluation of a truck model's forces and the batched Newton solve of its steady state.
+
+The equations are those of :mod:`railhunt.models.base`: the model assembles,
+once, the matrices of its linear part and of its creep forces
+(:meth:`TruckModel._prepare`); here they are applied to states, with the
+saturation law of Eq. 10 (:func:`railhunt.creep.saturation1`), the creep
+nonlinearity of Eqs. 11-12 (:func:`railhunt.creep.beta1`) and the flange
+force of Eq. 23 (:func:`railhunt.contact.flange1`) -- each written once, in
+those modules, and called from here. Nothing in this module is a model
+equation of its own: it is the loop that numpy would otherwise run as some
+forty small array operations per call.
+
+``data`` below is the tuple :meth:`TruckModel.kernel_data` gives::
+
+    (K, b0, b2, A0, A1, A2, B0, B1, G0, G1, cz, iy, fidx, widx, Ks, Cs, inv_mass,
+     muN, delta, Kr, heuristic, exact_alpha, flange)
+
+Compiled once per installation and cached (:mod:`railhunt._compiled`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._compiled import njit
+from ..contact import flange1
+from ..creep import beta1, saturation1
+
+
+@njit
+def forces1(x, V, s, use_s, cs, use_cs, data, jac, dV, Y, Q, dQ, alpha, beta, Ft, Fc, dQdV):
+    """Generalized forces at one state (what :meth:`TruckModel.evaluate` documents), written into the outputs.
+
+    Parameters
+    ----------
+    x : ndarray, shape ``(2n,)``
+        State [m, rad, m/s, rad/s].
+    V : float
+        Speed [m/s].
+    s, use_s : ndarray ``(2n,)``, bool
+        Track shift (rail displacement in the slots of ``y_i``, ``dy_i``) and whether there is one.
+    cs, use_cs : ndarray ``(nw,)``, bool
+        Held flange contact set and whether it is held.
+    data : tuple
+        The model's arrays (module docstring).
+    jac, dV : bool
+        Also dQ/dx, and dQ/dV at fixed x.
+    Y : ndarray
+        Scratch, length ``K.shape[1]``.
+    Q, dQ, alpha, beta, Ft, Fc, dQdV : ndarray
+        Outputs, shapes ``(n,), (n, 2n), (nw,), (nw,), (nw,), (nw, 2), (n,)``;
+        ``Fc`` is the saturated creep force ``alpha (B w + c)`` [N, N*m].
+    """
+    (K, b0, b2, A0, A1, A2, B0, B1, G0, G1, cz, iy, fidx, widx, Ks, Cs, inv_mass,
+     muN, delta, Kr, heuristic, exact_alpha, flange) = data
+    n = b0.shape[0]
+    ns = 2 * n
+    nw = iy.shape[0]
+    m = n + 6 * nw
+    inv = 1.0 / V
+    # Y = xr @ K: [A0 xr, LB0 xr, LG0 xr, A1 xr, A2 xr, LB1 xr, LG1 xr] (TruckModel._prepare)
+    nK = K.shape[1]
+    for j in range(nK):
+        Y[j] = 0.0
+    for i in range(ns):
+        xi = x[i] - s[i] if use_s else x[i]
+        if xi != 0.0:
+            for j in range(nK):
+                Y[j] += xi * K[i, j]
+    for i in range(n):
+        Q[i] = Y[i] + V * Y[m + i] + V * V * (Y[m + n + i] + b2[i]) + b0[i]
+        if dV:
+            dQdV[i] = Y[m + i] + 2.0 * V * (Y[m + n + i] + b2[i])
+    if use_s:  # the suspension sees the absolute coordinates: Q = A (x - s) + [-K_s, -C_s] s
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += Ks[i, j] * s[j] + Cs[i, j] * s[n + j]
+            Q[i] -= acc
+    if jac:
+        for i in range(n):
+            for j in range(ns):
+                dQ[i, j] = A0[i, j] + V * A1[i, j] + V * V * A2[i, j]
+    F = np.empty(4)
+    dF = np.empty(4)
+    Gk = np.empty((4, 4))
+    grad = np.empty(4 if jac else 0)
+    gV = np.empty(1 if dV else 0)
+    dFs = np.empty((4, 1))
+    zB = 2 * nw
+    for k in range(nw):
+        # creep forces before saturation, Eqs. 7-9 (lateral force, yaw moment) and 13-14 (wheel forces)
+        fc0 = Y[n + 2 * k] + inv * Y[m + 2 * n + 2 * k] + cz[2 * k]
+        fc1 = Y[n + 2 * k + 1] + inv * Y[m + 2 * n + 2 * k + 1] + cz[2 * k + 1]
+        a, da = 1.0, 0.0
+        if heuristic:
+            for r in range(4):
+                F[r] = Y[n + zB + 4 * k + r] + inv * Y[m + 2 * n + zB + 4 * k + r] + cz[zB + 4 * k + r]
+                dF[r] = -(inv * inv) * Y[m + 2 * n + zB + 4 * k + r]
+                for c in range(4):
+                    Gk[r, c] = G0[r, c] + G1[r, c] * inv
+            b = beta1(F, Gk, muN, grad)
+            a, da = saturation1(b)
+            beta[k] = b
+            if dV:
+                for r in range(4):
+                    dFs[r, 0] = dF[r]
+                beta1(F, dFs, muN, gV)
+        else:
+            beta[k] = 0.0
+        alpha[k] = a
+        Fc[k, 0] = a * fc0
+        Fc[k, 1] = a * fc1
+        i0, i1 = fidx[k, 0], fidx[k, 1]
+        Q[i0] += a * fc0
+        Q[i1] += a * fc1
+        if dV:  # d/dV of alpha (L0 x + L1 x / V + c): alpha (-L1 x / V^2) + Fc dalpha dbeta/dV
+            d0 = -(inv * inv) * Y[m + 2 * n + 2 * k]
+            d1 = -(inv * inv) * Y[m + 2 * n + 2 * k + 1]
+            if heuristic:
+                dQdV[i0] += a * d0 + fc0 * da * gV[0]
+                dQdV[i1] += a * d1 + fc1 * da * gV[0]
+            else:
+                dQdV[i0] += d0
+                dQdV[i1] += d1
+        if jac:
+            for c in range(4):
+                col = widx[k, c]
+                e0 = a * (B0[0, c] + B1[0, c] * inv)
+                e1 = a * (B0[1, c] + B1[1, c] * inv)
+                if heuristic and exact_alpha:
+                    e0 += fc0 * da * grad[c]
+                    e1 += fc1 * da * grad[c]
+                dQ[i0, col] += e0
+                dQ[i1, col] += e1
+        # flange, Eq. 23
+        if flange:
+            y = x[iy[k]] - s[iy[k]] if use_s else x[iy[k]]
+            f, df = flange1(y, cs[k], use_cs, delta, Kr)
+            Ft[k] = f
+            Q[iy[k]] -= f
+            if jac:
+                dQ[iy[k], iy[k]] -= df
+        else:
+            Ft[k] = 0.0
+
+
+@njit
+def forces_many(x, V, s, use_s, cs, use_cs, data, jac, dV, Q, dQ, alpha, beta, Ft, Fc, dQdV):
+    """:func:`forces1` over a batch (first axis of every array)."""
+    Y = np.empty(data[0].shape[1])
+    # s, cs, dQ, dQdV may be single stand-ins (first axis 1) when not used
+    ls, lc, lj, lv = s.shape[0] - 1, cs.shape[0] - 1, dQ.shape[0] - 1, dQdV.shape[0] - 1
+    for i in range(x.shape[0]):
+        forces1(x[i], V[i], s[min(i, ls)], use_s, cs[min(i, lc)], use_cs, data, jac, dV, Y, Q[i], dQ[min(i, lj)],
+                alpha[i], beta[i], Ft[i], Fc[i], dQdV[min(i, lv)])
+
+
+@njit
+def _residual(Q, inv_mass):
+    r = 0.0
+    for i in range(Q.shape[0]):
+        v = abs(Q[i] * inv_mass[i])
+        if v != v:  # NaN, as numpy's max would give
+            return v
+        if v > r:
+            r = v
+    return r
+
+
+@njit
+def _far_out(x, iy, cs, use_cs, y_bound):
+    for k in range(iy.shape[0]):
+        if abs(x[iy[k]]) > y_bound and (not use_cs or cs[k] == 0.0):
+            return True
+    return False
+
+
+@njit
+def _solve_into(A, b, out):
+    """Solve ``A out = b`` by Gaussian elimination with partial pivoting (as LAPACK's dgesv); A is overwritten.
+
+    Returns False where a pivot is exactly zero or not finite (singular or
+    non-finite matrix): numba's ``np.linalg.solve`` would raise there, and a
+    compiled exception handler costs seconds of compile time.
+    """
+    n = b.shape[0]
+    for i in range(n):
+        out[i] = b[i]
+    for c in range(n):
+        p = c
+        big = abs(A[c, c])
+        for r in range(c + 1, n):
+            if abs(A[r, c]) > big:
+                big = abs(A[r, c])
+                p = r
+        if not (big > 0.0 and big < np.inf):
+            return False
+        if p != c:
+            for j in range(n):
+                A[c, j], A[p, j] = A[p, j], A[c, j]
+            out[c], out[p] = out[p], out[c]
+        piv = A[c, c]
+        for r in range(c + 1, n):
+            f = A[r, c] / piv
+            if f != 0.0:
+                for j in range(c + 1, n):
+                    A[r, j] -= f * A[c, j]
+                out[r] -= f * out[c]
+    for c in range(n - 1, -1, -1):
+        acc = out[c]
+        for j in range(c + 1, n):
+            acc -= A[c, j] * out[j]
+        out[c] = acc / A[c, c]
+    return np.isfinite(out).all()
+
+
+@njit
+def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
+                x_out, res_out, done_out, dQ_out, alpha, beta, Ft, Fc):
+    """Damped Newton on Q(q, 0; V) = 0 at each speed (what ``equilibrium._newton`` documents).
+
+    Each speed runs on its own: converged where the residual max|Q/m| is below
+    ``tol`` or the step has shrunk to rounding level with a residual under
+    ``1e3 tol``; a step that does not reduce the residual is halved up to
+    ``line_search`` times, then the full (semi-smooth) step is taken. With
+    ``y_bound > 0`` [m] a speed whose iterate puts a wheelset (one whose flange
+    ``cs`` holds open, if held) further out than that is given up. A singular
+    or non-finite Newton matrix ends that speed's run (not converged).
+    Outputs are written into ``x_out ... Fc`` (first axis: speed).
+    """
+    inv_mass = data[16]
+    iy = data[11]
+    n = q.shape[1]
+    ns = 2 * n
+    nw = iy.shape[0]
+    Y = np.empty(data[0].shape[1])
+    s = np.zeros(ns)
+    dummy = np.empty(n)
+    xt = np.empty(ns)
+    Qt = np.empty(n)
+    dQt = np.empty((n, ns))
+    at, bt, ft = np.empty(nw), np.empty(nw), np.empty(nw)
+    fct = np.empty((nw, 2))
+    Jq = np.empty((n, n))
+    step = np.empty(n)
+    for i in range(V.shape[0]):
+        x = x_out[i]
+        Q = np.empty(n)
+        dQ = dQ_out[i]
+        x[:] = 0.0
+        x[:n] = q[i]
+        csi = cs[min(i, cs.shape[0] - 1)]  # (a single stand-in when not held)
+        forces1(x, V[i], s, False, csi, use_cs, data, True, False, Y, Q, dQ, alpha[i], beta[i], Ft[i], Fc[i], dummy)
+        res = _residual(Q, inv_mass)
+        done = res < tol
+        given_up = False
+        if y_bound > 0 and not done:
+            given_up = _far_out(x, iy, csi, use_cs, y_bound)
+        it = 0
+        while it < max_iter and not done and not given_up:
+            it += 1
+            for a_ in range(n):
+                for b_ in range(n):
+                    Jq[a_, b_] = dQ[a_, b_]
+            if not (np.isfinite(Q).all() and _solve_into(Jq, Q, step)):  # singular or not finite
+                break
+            for a_ in range(n):
+                step[a_] = -step[a_]
+            t = 1.0
+            for ls in range(line_search + 1):
+                last = ls == line_search
+                if last:  # no halving helped: take the full (semi-smooth) Newton step
+                    t = 1.0
+                xt[:] = x
+                for a_ in range(n):
+                    xt[a_] += t * step[a_]
+                forces1(xt, V[i], s, False, csi, use_cs, data, True, False, Y, Qt, dQt, at, bt, ft, fct, dummy)
+                rt = _residual(Qt, inv_mass)
+                better = rt < res or rt < tol or last
+                if y_bound > 0 and _far_out(xt, iy, csi, use_cs, y_bound):
+                    given_up = True
+                    better = True
+                conv = rt < tol
+                if not conv:  # the step has shrunk to rounding level with a residual nearly there
+                    big = 0.0
+                    top = 0.0
+                    for a_ in range(n):
+                        big = max(big, abs(t * step[a_]))
+                        top = max(top, abs(xt[a_]))
+                    conv = big <= 1e-15 * (1.0 + top) and rt < 1e3 * tol
+                if better:
+                    x[:] = xt
+                    Q[:] = Qt
+                    dQ[:, :] = dQt
+                    alpha[i][:] = at
+                    beta[i][:] = bt
+                    Ft[i][:] = ft
+                    Fc[i][:, :] = fct
+                    res = rt
+                    done = conv
+                    break
+                t *= 0.5
+        res_out[i] = res
+        done_out[i] = done
