@@ -10,13 +10,11 @@ speed), and the model's exact Jacobian (Eq. 31) for the stiff formulas.
 
 The solver classes of :func:`~scipy.integrate.solve_ivp` are stepped directly
 (:func:`integrate`), without its per-step dense output and event handling,
-and the steps are resampled afterwards. The right-hand side is :class:`FastRHS`: at a fixed speed the speed-dependent
-matrices of the model are constant, so it takes them once per run from the
-model itself (:meth:`TruckModel.linear_part`, the creep matrices ``_B0 _B1 _c``
-and ``_G0 _G1 _g``) and calls the model's own creep and contact functions
-(:func:`railhunt.creep.beta_and_gradient`, :func:`railhunt.creep.saturation`,
-:func:`railhunt.contact.flange_force`); no equation is typed twice. It equals
-``model.rhs`` to rounding (tests/test_simulate.py).
+and the steps are resampled afterwards. The right-hand side is :class:`FastRHS`:
+one compiled call per state on the model's own arrays and its kernel
+(:mod:`railhunt.models.kernel`, which calls the creep and contact equations of
+:mod:`railhunt.creep` and :mod:`railhunt.contact`); no equation is typed twice.
+It equals ``model.rhs`` to rounding (tests/test_simulate.py).
 
 Results come back as a :class:`SimulationResult`: time histories of every
 state, of the flange force, creep nonlinearity beta and saturation alpha of
@@ -33,9 +31,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import contact, creep
+from ._compiled import arg
 from .equilibrium import equilibrium
 from .errors import RailhuntError, RailhuntInputError
+from .models import kernel
 from .models.base import TruckModel, check_speed
 
 #: Integration methods of :func:`scipy.integrate.solve_ivp` accepted; the
@@ -74,14 +73,12 @@ class SimulationError(RailhuntError):
 
 
 class FastRHS:
-    """Right-hand side and Jacobian of a model, specialised to one run.
+    """Right-hand side and Jacobian of a model for the ODE solvers, one state per call.
 
-    At a constant speed ``V`` the matrices ``A(V)``, ``b(V)`` and the creep
-    matrices ``B0 + B1/V``, ``G0 + G1/V`` are constant; they are taken from
-    the model once and stacked so that one call needs a single matrix-vector
-    product for the linear part and one for all creep forces. With a speed
-    that varies in time (``speed`` callable, as for a ramp) they are rebuilt
-    from their coefficients of ``V^0, V^1, V^2, V^-1`` at each call.
+    Each call is one compiled call (:func:`railhunt.models.kernel.rate1`) on
+    the model's own arrays (:meth:`TruckModel.kernel_data`), with the speed
+    ``V(t)`` and the track shift ``u(t)`` of the time: the same equations as
+    :meth:`TruckModel.rhs`, without its handling of batches.
 
     Parameters
     ----------
@@ -106,125 +103,39 @@ class FastRHS:
             check_speed(speed)
         self.speed = speed
         self.track_input = track_input
-        n, nw = model.n_dof, len(model.iy)
-        self.n, self.nw = n, nw
-        self.heuristic = model.options.creep == "heuristic"
-        self.flange = model.options.flange
-        self.params = model.params
-        inv_m = 1.0 / model.mass
-        self.inv_m = inv_m
-        # creep forces of all wheelsets as linear forms of x, from the model (TruckModel._prepare)
-        self._LB, self._LG = model._LB, model._LG
-        self._cB, self._cG = model._cB, model._cG
-        # scatter of the creep forces into the accelerations: P @ (alpha_k * Fc_k)
-        P = np.zeros((n, 2 * nw))
-        for k in range(nw):
-            P[model.fidx[k], [2 * k, 2 * k + 1]] = 1.0
-        self._P = P * inv_m[:, None]
-        self._Ey = np.zeros((n, nw))
-        self._Ey[model.iy, np.arange(nw)] = -inv_m[model.iy]
-        # linear part, scaled by 1/m: A(V) = A0 + V A1 + V^2 A2, b(V) = b0 + V^2 b2
-        A0, A1, A2 = model._A
-        b0, b2 = model._b
-        self._Acoef = tuple(a * inv_m[:, None] for a in (A0, A1, A2))
-        self._bcoef = (b0 * inv_m, b2 * inv_m)
-        susp = np.hstack([-model.K_s, -model.C_s]) * inv_m[:, None]
-        self._Asusp = susp
-        self._muN = model._muN
-        self._delta = model.params.delta
-        self._zero_w = np.zeros(nw)
-        self._rep = np.repeat(np.arange(nw), 2)
-        self._Gk = (model._G0, model._G1)
+        self.n, self.nw = model.n_dof, len(model.iy)
+        self._data = model.kernel_data()
+        self._no_shift = np.zeros(model.n_states)
+        self._no_jac = np.zeros((1, 1))
         self.nfev = 0
         self.njev = 0
-        if not self.varying:
-            self._set_speed(float(speed))
 
-    def _set_speed(self, V):
-        inv = 1.0 / V
-        A0, A1, A2 = self._Acoef
-        self.V = V
-        self.A = A0 + V * A1 + V * V * A2            # (n, 2n), already / m
-        self.b = self._bcoef[0] + V * V * self._bcoef[1]
-        self.A_wr = self.A - self._Asusp              # wheel-rail part of A (acts on x - s)
-        LB = self._LB[0] + inv * self._LB[1]
-        LG = self._LG[0] + inv * self._LG[1]
-        self.L = np.vstack([LB, LG])                  # (6 nw, 2n)
-        self.l = np.concatenate([self._cB, self._cG])
-        self.Gk = self._Gk[0] + inv * self._Gk[1]     # (4, 4): dF*/dw of one wheelset
-        self.B = self.model._B0 + inv * self.model._B1
-        self.AL = np.vstack([self.A, self.L])
-        self.al = np.concatenate([self.b, self.l])
-
-    def _shift(self, t):
-        u = np.asarray(self.track_input(t), dtype=float)
-        return self.model.track_shift(u)
-
-    def _forces(self, t, x, gradient=False):
+    def _at(self, t, x, jac):
         if self.varying:
             V = float(self.speed(t))
             if not V > 0:
                 raise SimulationError(f"speed V(t) = {V!r} m/s at t = {t} s is not > 0")
-            self._set_speed(V)
+        else:
+            V = float(self.speed)
         if self.track_input is not None:
-            s = self._shift(t)
-            xr = x - s
-            acc = self.A @ x - self.A_wr @ s + self.b
-            z = self.L @ xr + self.l
+            s, use_s = arg(self.model.track_shift(np.asarray(self.track_input(t), dtype=float))), True
         else:
-            # one product for the linear part and every creep force: [A; L] x + [b; l]
-            xr = x
-            za = self.AL @ x + self.al
-            acc = za[: self.n]
-            z = za[self.n:]
-        nw = self.nw
-        Fc = z[: 2 * nw]
-        if self.heuristic:
-            Fstar = z[2 * nw:].reshape(nw, 4)
-            beta, dbeta = creep.beta_and_gradient(Fstar, self.Gk, self._muN, gradient=gradient)
-            alpha, dalpha = creep.saturation(beta)
-            acc += self._P @ (alpha[self._rep] * Fc)
-        else:
-            beta = dbeta = dalpha = None
-            alpha = None
-            acc += self._P @ Fc
-        Ft = dFt = None
-        if self.flange:
-            y = xr[self.model.iy]
-            # Eq. 23 is a dead band: F_t = 0 inside the clearance, so it is only evaluated beyond it
-            if max(map(abs, y.tolist())) > self._delta:
-                Ft, dFt = contact.flange_force(self.params, y)
-                acc += self._Ey @ Ft
-            else:
-                dFt = self._zero_w
-        return acc, (Fc, alpha, dalpha, dbeta, dFt)
+            s, use_s = self._no_shift, False
+        ns = self.model.n_states
+        f = np.empty(ns)
+        J = np.empty((ns, ns)) if jac else self._no_jac
+        kernel.rate1(arg(x), V, s, use_s, self._data, jac, f, J)
+        return f, J
 
     def __call__(self, t, x):
         """dx/dt at time t [s] and state x [m, rad, m/s, rad/s]."""
         self.nfev += 1
-        acc, _ = self._forces(t, x)
-        return np.concatenate((x[self.n:], acc))
+        return self._at(t, x, False)[0]
 
     def jac(self, t, x):
         """Exact Jacobian df/dx at time t and state x (Eq. 31)."""
         self.njev += 1
-        n, nw, model = self.n, self.nw, self.model
-        _, (Fc, alpha, dalpha, dbeta, dFt) = self._forces(t, x, gradient=True)
-        J = np.zeros((2 * n, 2 * n))
-        J[np.arange(n), n + np.arange(n)] = 1.0
-        J[n:, :] = self.A
-        for k in range(nw):
-            rows, cols = model.fidx[k], model.widx[k]
-            if self.heuristic:
-                blk = alpha[k] * self.B
-                if model.options.alpha_jacobian == "exact":
-                    blk = blk + np.outer(Fc[2 * k:2 * k + 2], dalpha[k] * dbeta[k])
-            else:
-                blk = self.B
-            J[n + rows[:, None], cols[None, :]] += blk * self.inv_m[rows][:, None]
-            if self.flange:
-                J[n + model.iy[k], model.iy[k]] -= dFt[k] * self.inv_m[model.iy[k]]
-        return J
+        return self._at(t, x, True)[1]
 
 
 # ---------------------------------------------------------------------------

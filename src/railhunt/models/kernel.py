@@ -303,3 +303,31 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
                 t *= 0.5
         res_out[i] = res
         done_out[i] = done
+
+
+@njit
+def rate1(x, V, s, use_s, data, jac, f, J):
+    """State rate ``f = (dq/dt, M^-1 Q)`` (Eq. 30) at one state, and with ``jac`` its Jacobian ``J`` (Eq. 31).
+
+    For the ODE solvers (:class:`railhunt.simulate.FastRHS`): few arguments, so
+    one call from Python costs little more than its work. ``s``, ``use_s`` as
+    in :func:`forces1`; ``f`` ``(2n,)`` and ``J`` ``(2n, 2n)`` are written in place.
+    """
+    inv_mass, iy = data[16], data[11]
+    n = inv_mass.shape[0]
+    nw = iy.shape[0]
+    Q = np.empty(n)
+    dQ = np.empty((n, 2 * n) if jac else (1, 1))
+    Fc = np.empty((nw, 2))
+    w = np.empty((3, nw))   # alpha, beta, flange force (not needed here)
+    forces1(x, V, s, use_s, np.zeros(nw), False, data, jac, False, np.empty(data[0].shape[1]), Q, dQ,
+            w[0], w[1], w[2], Fc, np.empty(0))
+    for i in range(n):
+        f[i] = x[n + i]
+        f[n + i] = Q[i] * inv_mass[i]
+    if jac:
+        J[:, :] = 0.0
+        for i in range(n):
+            J[i, n + i] = 1.0
+            for j in range(2 * n):
+                J[n + i, j] = dQ[i, j] * inv_mass[i]
