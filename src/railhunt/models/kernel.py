@@ -331,3 +331,27 @@ def rate1(x, V, s, use_s, data, jac, f, J):
             J[i, n + i] = 1.0
             for j in range(2 * n):
                 J[n + i, j] = dQ[i, j] * inv_mass[i]
+
+
+def warm_up() -> None:
+    """Compile (or load from the cache) every compiled function of railhunt, on a small problem.
+
+    Run once after installation (``make`` does), so that the first real run
+    does not pause to compile.
+    """
+    from .. import contact, creep
+    from ..api import build_model
+    from ..equilibrium import equilibria
+    from ..simulate import FastRHS
+
+    m = build_model("8dof", "curve", "heuristic")
+    x = np.zeros((2, m.n_states))
+    m.evaluate(x, np.array([10.0, 20.0]), details=True, speed_derivative=True,
+               contact_set=np.zeros(len(m.iy)), track_input=np.zeros((2, len(m.iy), 2)))
+    equilibria(m, [10.0, 20.0])
+    f = FastRHS(m, 10.0)
+    f(0.0, x[0])
+    f.jac(0.0, x[0])
+    creep.saturation(np.array([0.5]))
+    creep.beta_and_gradient(np.ones(4), np.eye(4), 1.0)
+    contact.flange_force(m.params, np.zeros(2))
