@@ -1,0 +1,96 @@
+"""The compiled kernel (models/kernel.py) against an independent numpy assembly, and its plumbing."""
+
+import numpy as np
+import pytest
+
+import railhunt as rh
+from railhunt import contact, creep
+from railhunt.models import kernel
+from railhunt.simulate import FastRHS
+
+
+def numpy_forces(m, x, V):
+    """Q(x; V) assembled in numpy from the model's documented pieces (models/base.py docstring):
+    A(V) x + b(V) + sum_i P_i alpha_i (B w_i + c) - e_yi F_t(y_i), with alpha from Eqs. 10-12."""
+    A, b = m.linear_part(V)
+    Q = A @ x + b
+    p, kappa = m.params, m.track.curvature
+    B0, B1, c = creep.creep_generalized(p, kappa)
+    G0, G1, g = creep.kalker_wheel_forces(p, kappa)
+    for k in range(len(m.iy)):
+        w = x[m.widx[k]]
+        alpha = 1.0
+        if m.options.creep == "heuristic":
+            beta, _ = creep.beta_and_gradient((G0 + G1 / V) @ w + g, G0 + G1 / V, p.mu * p.normal_force)
+            alpha, _ = creep.saturation(beta)
+        Q[m.fidx[k]] += alpha * ((B0 + B1 / V) @ w + c)
+        if m.options.flange:
+            F, _ = contact.flange_force(p, x[m.iy[k]])
+            Q[m.iy[k]] -= F
+    return Q
+
+
+@pytest.mark.parametrize("name", ["wheelset", "6dof", "8dof"])
+@pytest.mark.parametrize("creep_model", ["linear", "heuristic"])
+@pytest.mark.parametrize("track", ["tangent", "curve"])
+def test_kernel_forces_equal_the_numpy_assembly(name, creep_model, track):
+    rng = np.random.default_rng(11)
+    m = rh.build_model(name, track, creep_model)
+    for V in (7.0, 60.0, 140.0):
+        for k in range(4):
+            x = rng.normal(size=m.n_states) * 4e-3
+            if k % 2:  # one wheelset deep in flange contact
+                x[m.iy[0]] = 0.012 * (-1) ** k
+            Q, _ = m.evaluate(x, V)
+            ref = numpy_forces(m, x, V)
+            assert np.allclose(Q, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+def test_solve_matches_numpy_and_reports_singular():
+    rng = np.random.default_rng(3)
+    for n in (2, 4, 10):
+        A = rng.normal(size=(n, n))
+        A[0, 0] = 0.0  # needs a row exchange
+        b = rng.normal(size=n)
+        out = np.empty(n)
+        assert kernel._solve_into(A.copy(), b, out)
+        assert np.allclose(out, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
+    S = np.array([[1.0, 2.0], [2.0, 4.0]])
+    assert not kernel._solve_into(S.copy(), np.ones(2), np.empty(2))
+    N = np.array([[np.nan, 0.0], [0.0, 1.0]])
+    assert not kernel._solve_into(N.copy(), np.ones(2), np.empty(2))
+
+
+def test_one_compiled_signature_whatever_the_array_form():
+    """Read-only, broadcast, strided or integer inputs are all passed in one form: no recompilation."""
+    m = rh.build_model("8dof", "curve", "heuristic")
+    x = np.zeros((3, m.n_states))
+    m.evaluate(x, 50.0)
+    m.evaluate(x[0], 50)
+    m.evaluate(np.broadcast_to(x[0], (3, m.n_states)), np.array([10.0, 20.0, 30.0]), details=True,
+               speed_derivative=True, contact_set=np.zeros(2, int))
+    m.evaluate(np.asfortranarray(np.zeros((m.n_states, 3))).T, 12.0, track_input=np.zeros((2, 2)))
+    rh.equilibria(m, np.array([10, 20, 30]))
+    rh.equilibria(m, [15.0], contact_set=[0, 1])
+    f = FastRHS(m, 40.0)
+    f(0.0, np.zeros(m.n_states)[::-1])
+    f.jac(0.0, np.zeros(m.n_states))
+    for fn in (kernel.forces_many, kernel.newton_many, kernel.rate1):
+        assert len(fn.signatures) == 1, fn.__name__
+
+
+def test_scalar_and_array_forms_of_the_creep_and_contact_functions():
+    a, da = creep.saturation(1.5)
+    assert isinstance(a, float) and a == pytest.approx(1 - 1.5 / 3 + 1.5 ** 2 / 27)
+    arr, _ = creep.saturation(np.full((2, 3), 4.0))
+    assert arr.shape == (2, 3) and np.allclose(arr, 0.25)
+    p = rh.load_preset("lee-cheng-2005")
+    F, dF = contact.flange_force(p, np.array([[0.0, 0.012], [-0.012, 0.005]]), active=np.array([0, 1]))
+    assert F.shape == (2, 2)
+    assert F[0, 0] == 0.0 and F[0, 1] == pytest.approx(p.Kr * (0.012 - p.delta))
+    assert F[1, 1] == pytest.approx(p.Kr * (0.005 - p.delta))  # held closed: the linear extension
+    assert F[1, 0] == 0.0 and dF[1, 0] == 0.0                  # held open although past the clearance
+
+
+def test_warm_up_runs():
+    kernel.warm_up()
