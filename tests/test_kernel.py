@@ -92,5 +92,31 @@ def test_scalar_and_array_forms_of_the_creep_and_contact_functions():
     assert F[1, 0] == 0.0 and dF[1, 0] == 0.0                  # held open although past the clearance
 
 
+def test_fast_rhs_rejects_a_state_of_the_wrong_length():
+    m = rh.build_model("8dof", "tangent", "heuristic")
+    with pytest.raises(rh.RailhuntInputError, match="shape"):
+        FastRHS(m, 40.0)(0.0, np.zeros(m.n_states - 2))
+
+
 def test_warm_up_runs():
     kernel.warm_up()
+
+
+def test_cache_stamp_covers_every_source_of_the_compiled_code(tmp_path):
+    """numba's own stamp covers a function's file only; railhunt's covers creep.py, contact.py, ... too."""
+    from railhunt import _compiled
+    root = tmp_path / "railhunt"
+    for name in _compiled.SOURCES:
+        (root / name).parent.mkdir(parents=True, exist_ok=True)
+        (root / name).write_bytes((_compiled._PACKAGE / name).read_bytes())
+    base = _compiled.sources_stamp(root)
+    assert base == _compiled.sources_stamp()
+    for name in _compiled.SOURCES:
+        original = (root / name).read_bytes()
+        (root / name).write_bytes(original + b"\n# edited\n")
+        assert _compiled.sources_stamp(root) != base, name
+        (root / name).write_bytes(original)
+    for fn in (kernel.forces_many, kernel.newton_many, kernel.rate1, creep.saturation1, contact.flange1):
+        loc = fn._cache._impl.locator
+        assert type(loc) is _compiled._Locator and loc.get_source_stamp() == base
+        assert loc.get_cache_path() in _compiled.cache_dirs()

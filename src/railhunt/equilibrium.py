@@ -134,7 +134,8 @@ def _newton(model: TruckModel, V: np.ndarray, q: np.ndarray, max_iter: int = 40,
     times. With ``y_bound`` [m], a speed whose iterate has a wheelset further
     than that from the track centre is given up (not converged); with a
     ``contact_set``, only the wheelsets whose flange it holds open count. A
-    speed whose Newton matrix is singular stops there (not converged).
+    speed whose Newton matrix is singular, or whose forces are not finite,
+    stops there (not converged).
 
     Returns
     -------
@@ -145,14 +146,14 @@ def _newton(model: TruckModel, V: np.ndarray, q: np.ndarray, max_iter: int = 40,
     n, nw = model.n_dof, len(model.iy)
     N = len(V)
     held = contact_set is not None
-    cs = arg(np.broadcast_to(np.asarray(contact_set, float), (N, nw))) if held else np.zeros((1, nw))
+    cs = arg(contact_set, (N, nw)) if held else np.zeros((1, nw))
     x = np.empty((N, 2 * n))
     res = np.empty(N)
     done = np.empty(N, bool)
     dQ = np.empty((N, n, 2 * n))
     alpha, beta, force = np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw))
     creep_force = np.empty((N, nw, 2))
-    kernel.newton_many(arg(V), arg(np.broadcast_to(np.asarray(q, float), (N, n))),
+    kernel.newton_many(arg(V), arg(q, (N, n)),
                        cs, held, -1.0 if y_bound is None else float(y_bound), int(max_iter), LINE_SEARCH_STEPS,
                        RESIDUAL_TOL, model.kernel_data(), x, res, done, dQ, alpha, beta, force, creep_force)
     info = {"alpha": alpha, "beta": beta, "flange_force": force, "creep_force": creep_force}

@@ -157,6 +157,9 @@ def parallel_map(func: Callable, items: Iterable, workers: int | None = None,
         for k, ch in enumerate(chunks):
             deliver(k * size, _run_chunk(func, ch))
         return results
+    # the compiled kernel is loaded (or, with a cold cache, compiled) here once: forked workers inherit it
+    from .models.kernel import warm_up
+    warm_up()
     pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)), initializer=_init_worker)
     try:
         pending = {pool.submit(_run_chunk, func, ch): k for k, ch in enumerate(chunks)}

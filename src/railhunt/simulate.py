@@ -122,9 +122,12 @@ class FastRHS:
         else:
             s, use_s = self._no_shift, False
         ns = self.model.n_states
+        x = arg(x)
+        if x.shape != (ns,):  # (the compiled code does not check bounds)
+            raise RailhuntInputError("x", f"an array of shape {x.shape}", f"a state of shape ({ns},)")
         f = np.empty(ns)
         J = np.empty((ns, ns)) if jac else self._no_jac
-        kernel.rate1(arg(x), V, s, use_s, self._data, jac, f, J)
+        kernel.rate1(x, V, s, use_s, self._data, jac, f, J)
         return f, J
 
     def __call__(self, t, x):

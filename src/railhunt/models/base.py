@@ -350,13 +350,13 @@ class TruckModel:
         n, nw, ns = self.n_dof, len(self.iy), self.n_states
         N = math.prod(S)
         xf = arg(x.reshape(N, ns))
-        Vf = arg(np.broadcast_to(np.asarray(V, dtype=float), S).reshape(N))
+        Vf = arg(V, S).reshape(N)
         if track_input is not None:
             sf, use_s = arg(self.track_shift(track_input, S).reshape(N, ns)), True
         else:
             sf, use_s = _zeros((1, ns)), False
         if contact_set is not None:
-            csf = arg(np.broadcast_to(np.asarray(contact_set, float), S + (nw,)).reshape(N, nw))
+            csf = arg(contact_set, S + (nw,)).reshape(N, nw)
         else:
             csf = _zeros((1, nw))
         dV = bool(details and speed_derivative)

@@ -15,7 +15,7 @@ forty small array operations per call.
     (K, b0, b2, A0, A1, A2, B0, B1, G0, G1, cz, iy, fidx, widx, Ks, Cs, inv_mass,
      muN, delta, Kr, heuristic, exact_alpha, flange)
 
-Compiled once per installation and cached (:mod:`railhunt._compiled`).
+Compiled once and kept in a disk cache until these sources change (:mod:`railhunt._compiled`).
 """
 
 from __future__ import annotations
@@ -224,9 +224,10 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
     ``tol`` or the step has shrunk to rounding level with a residual under
     ``1e3 tol``; a step that does not reduce the residual is halved up to
     ``line_search`` times, then the full (semi-smooth) step is taken. With
-    ``y_bound > 0`` [m] a speed whose iterate puts a wheelset (one whose flange
-    ``cs`` holds open, if held) further out than that is given up. A singular
-    or non-finite Newton matrix ends that speed's run (not converged).
+    ``y_bound >= 0`` [m] (negative: none) a speed whose iterate puts a wheelset
+    (one whose flange ``cs`` holds open, if held) further out than that is
+    given up. A singular or non-finite Newton matrix, or non-finite forces,
+    end that speed's run (not converged).
     Outputs are written into ``x_out ... Fc`` (first axis: speed).
     """
     inv_mass = data[16]
@@ -244,6 +245,9 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
     fct = np.empty((nw, 2))
     Jq = np.empty((n, n))
     step = np.empty(n)
+    # run-time booleans: literal True/False would type (and compile) forces1 once more
+    off = V.shape[0] < 0
+    on = not off
     for i in range(V.shape[0]):
         x = x_out[i]
         Q = np.empty(n)
@@ -251,11 +255,11 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
         x[:] = 0.0
         x[:n] = q[i]
         csi = cs[min(i, cs.shape[0] - 1)]  # (a single stand-in when not held)
-        forces1(x, V[i], s, False, csi, use_cs, data, True, False, Y, Q, dQ, alpha[i], beta[i], Ft[i], Fc[i], dummy)
+        forces1(x, V[i], s, off, csi, use_cs, data, on, off, Y, Q, dQ, alpha[i], beta[i], Ft[i], Fc[i], dummy)
         res = _residual(Q, inv_mass)
         done = res < tol
         given_up = False
-        if y_bound > 0 and not done:
+        if y_bound >= 0 and not done:
             given_up = _far_out(x, iy, csi, use_cs, y_bound)
         it = 0
         while it < max_iter and not done and not given_up:
@@ -275,10 +279,10 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
                 xt[:] = x
                 for a_ in range(n):
                     xt[a_] += t * step[a_]
-                forces1(xt, V[i], s, False, csi, use_cs, data, True, False, Y, Qt, dQt, at, bt, ft, fct, dummy)
+                forces1(xt, V[i], s, off, csi, use_cs, data, on, off, Y, Qt, dQt, at, bt, ft, fct, dummy)
                 rt = _residual(Qt, inv_mass)
                 better = rt < res or rt < tol or last
-                if y_bound > 0 and _far_out(xt, iy, csi, use_cs, y_bound):
+                if y_bound >= 0 and _far_out(xt, iy, csi, use_cs, y_bound):
                     given_up = True
                     better = True
                 conv = rt < tol
@@ -320,7 +324,8 @@ def rate1(x, V, s, use_s, data, jac, f, J):
     dQ = np.empty((n, 2 * n) if jac else (1, 1))
     Fc = np.empty((nw, 2))
     w = np.empty((3, nw))   # alpha, beta, flange force (not needed here)
-    forces1(x, V, s, use_s, np.zeros(nw), False, data, jac, False, np.empty(data[0].shape[1]), Q, dQ,
+    off = x.shape[0] < 0    # a run-time False (a literal would type forces1 once more)
+    forces1(x, V, s, use_s, np.zeros(nw), off, data, jac, off, np.empty(data[0].shape[1]), Q, dQ,
             w[0], w[1], w[2], Fc, np.empty(0))
     for i in range(n):
         f[i] = x[n + i]
