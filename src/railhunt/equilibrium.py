@@ -147,17 +147,23 @@ def _newton(model: TruckModel, V: np.ndarray, q: np.ndarray, max_iter: int = 40,
     N = len(V)
     held = contact_set is not None
     cs = arg(contact_set, (N, nw)) if held else np.zeros((1, nw))
-    x = np.empty((N, 2 * n))
-    res = np.empty(N)
-    done = np.empty(N, bool)
-    dQ = np.empty((N, n, 2 * n))
-    alpha, beta, force = np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw))
-    creep_force = np.empty((N, nw, 2))
-    kernel.newton_many(arg(V), arg(q, (N, n)),
-                       cs, held, -1.0 if y_bound is None else float(y_bound), int(max_iter), LINE_SEARCH_STEPS,
-                       RESIDUAL_TOL, model.kernel_data(), x, res, done, dQ, alpha, beta, force, creep_force)
-    info = {"alpha": alpha, "beta": beta, "flange_force": force, "creep_force": creep_force}
-    return x, res, done, dQ, info
+    out = _outputs(model, N)
+    kernel.newton_many(arg(V), arg(q, (N, n)), cs, held, -1.0 if y_bound is None else float(y_bound), int(max_iter),
+                       LINE_SEARCH_STEPS, RESIDUAL_TOL, model.kernel_data(), *out)
+    return _packed(out)
+
+
+def _outputs(model: TruckModel, N: int) -> tuple:
+    """Output arrays of the compiled Newton runs for N speeds: x, res, done, dQ, alpha, beta, flange force, creep force."""
+    n, nw = model.n_dof, len(model.iy)
+    return (np.empty((N, 2 * n)), np.empty(N), np.empty(N, bool), np.empty((N, n, 2 * n)),
+            np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw, 2)))
+
+
+def _packed(out):
+    """``(x, res, done, dQ, info)`` from the output arrays of :func:`_outputs`."""
+    x, res, done, dQ, alpha, beta, force, creep_force = out
+    return x, res, done, dQ, {"alpha": alpha, "beta": beta, "flange_force": force, "creep_force": creep_force}
 
 
 def _solve(model: TruckModel, V: np.ndarray, q: np.ndarray, rounds: int = 8, max_iter: int = 40, cs0=None):
@@ -173,53 +179,19 @@ def _solve(model: TruckModel, V: np.ndarray, q: np.ndarray, rounds: int = 8, max
     converged, and what the rounds leave unsettled gets a last Newton run on
     the piecewise problem. ``cs0``
     (shape ``(len(V), n_wheelsets)``, values -1, 0, +1) is the first contact
-    set to try; by default the one of ``q``.
+    set to try; by default the one of ``q``. The loop is compiled
+    (:func:`railhunt.models.kernel.solve_many`).
     """
     if not model.options.flange:
         return _newton(model, V, q, max_iter=max_iter)
-    delta = model.params.delta
-    n = model.n_dof
-    cs = (_contact_set(model, q[:, model.iy]) if cs0 is None else np.asarray(cs0, float)).copy()
-    q0 = np.array(q, float)
-    q = q0.copy()
-    seen = [{c.tobytes()} for c in cs]
-    arrays = None
-    active = np.arange(len(V))            # speeds whose contact set is not settled yet
-    cycling = np.zeros(len(V), bool)
-    for _ in range(rounds):
-        # a flange held open whose wheelset runs far past it: stop, and close it in the next round
-        out = _newton(model, V[active], q[active], max_iter=8, contact_set=cs[active],
-                      y_bound=SMOOTH_Y_BOUND * delta)
-        if arrays is None:
-            if out[2].all() and np.array_equal(_contact_set(model, out[0][:, model.iy]), cs):
-                return out  # the usual case: every speed settled in the first round
-            arrays = _copy(out)
-        else:
-            for j, k in enumerate(active):
-                _store(arrays, k, out, j)
-        new = _contact_set(model, out[0][:, model.iy])
-        changed = np.any(new != cs[active], axis=1)
-        # settled: converged with the contact set of its own solution. There Eq. 23 and its held form
-        # agree (force and slope), so this solves the piecewise problem itself
-        settled = out[2] & ~changed
-        for j, k in enumerate(active):
-            if changed[j]:
-                if new[j].tobytes() in seen[k]:   # back to a set it had: the sets cycle, no consistent one
-                    cycling[k] = True
-                seen[k].add(new[j].tobytes())
-                cs[k] = new[j]
-        # what changed its set starts again from the first guess (a solution on the wrong piece of
-        # Eq. 23 is no better a start, and near a fold a worse one); what did not converge goes on
-        q[active] = np.where(changed[:, None], q0[active], out[0][:, :n])
-        active = active[~settled & ~cycling[active]]
-        if active.size == 0:
-            break
-    if active.size:  # rounds used up: a last Newton run on the piecewise problem itself
-        out = _newton(model, V[active], arrays[0][active, :n], max_iter=max_iter)
-        for j, k in enumerate(active):
-            _store(arrays, k, out, j)
-    arrays[2][cycling] = False  # no consistent contact set: not converged
-    return arrays
+    n, nw = model.n_dof, len(model.iy)
+    N = len(V)
+    out = _outputs(model, N)
+    held = cs0 is not None
+    kernel.solve_many(arg(V), arg(q, (N, n)), arg(cs0, (N, nw)) if held else np.zeros((1, nw)), held, int(rounds),
+                      8, int(max_iter), SMOOTH_Y_BOUND * model.params.delta, LINE_SEARCH_STEPS, RESIDUAL_TOL,
+                      model.kernel_data(), *out)
+    return _packed(out)
 
 
 def _scipy_root(model: TruckModel, V: float, q_guess: np.ndarray):

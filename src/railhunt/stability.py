@@ -16,8 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from ._compiled import arg
 from .equilibrium import EquilibriumResult, _attempt, equilibria, equilibrium
 from .errors import RailhuntInputError
+from .models import kernel
 from .models.base import TruckModel, check_speed, check_speed_range
 
 #: Kinds of stability change reported by :func:`critical_speed`.
@@ -312,6 +314,7 @@ class _Evaluator:
         self.calls = 0
         self._kv: list[float] = []        # speeds of the cached equilibria that exist, sorted
         self._ke: list = []               # those equilibria, in the same order
+        self._kc: list[bytes] = []        # and their flange contact flags (as bytes, to compare quickly)
 
     def _remember(self, V: float, e: EquilibriumResult, lam=None) -> None:
         """Cache the equilibrium (and eigenvalues) at V; keep the sorted list of existing ones."""
@@ -319,6 +322,7 @@ class _Evaluator:
             j = bisect.bisect_left(self._kv, V)
             self._kv.insert(j, V)
             self._ke.insert(j, e)
+            self._kc.insert(j, e.flange_contact.tobytes())
         self.cache[V] = (e, lam)
 
     def _guesses(self, V):
@@ -328,7 +332,7 @@ class _Evaluator:
         With different contact (perhaps different branches): the state below first -- the branch
         followed as the speed rises -- then the one above.
         """
-        kv, ke = self._kv, self._ke
+        kv, ke, kc = self._kv, self._ke, self._kc
         if not kv:
             return []
         j = bisect.bisect_left(kv, V)
@@ -336,13 +340,12 @@ class _Evaluator:
         if 0 < j < len(kv):
             v0, e0, v1, e1 = kv[j - 1], ke[j - 1], kv[j], ke[j]
             q0, q1 = e0.state[:n], e1.state[:n]
-            if not np.array_equal(e0.flange_contact, e1.flange_contact):
+            if kc[j - 1] != kc[j]:
                 return [q0, q1]
             near = [q0, q1] if V - v0 <= v1 - V else [q1, q0]
             # a third neighbour with the same contact: the parabola through the three (a closer start
             # as the cached speeds gather round a root), else the straight line
-            third = [i for i in (j - 2, j + 1) if 0 <= i < len(kv)
-                     and np.array_equal(ke[i].flange_contact, e0.flange_contact)]
+            third = [i for i in (j - 2, j + 1) if 0 <= i < len(kv) and kc[i] == kc[j]]
             if third:
                 i = min(third, key=lambda i: abs(kv[i] - V))
                 v2, e2 = kv[i], ke[i]
@@ -480,31 +483,20 @@ def _contacts_consistent(model, q, cs, k):
 
 
 def _bordered_newton(model, e_open, e_closed, t, cs, i, side, lo, hi, rtol, max_iter):
-    """Newton on ``Q(q, V) = 0, side * y_i = delta`` from the point a fraction t from e_open to e_closed."""
+    """Newton on ``Q(q, V) = 0, side * y_i = delta`` from the point a fraction t from e_open to e_closed.
+
+    (The compiled :func:`railhunt.models.kernel.bordered_newton`.) Returns
+    ``(V, q, cs)`` or None.
+    """
     n = model.n_dof
-    delta = model.params.delta
     V = e_open.speed + t * (e_closed.speed - e_open.speed)
     x = np.zeros(model.n_states)
     x[:n] = e_open.state[:n] + t * (e_closed.state[:n] - e_open.state[:n])
-    for _ in range(max_iter):
-        Q, dQ, info = model.evaluate(x, V, contact_set=cs, details=True, speed_derivative=True)
-        dQdV = info["dQ_dV"]
-        M = np.zeros((n + 1, n + 1))
-        M[:n, :n] = dQ[:, :n]
-        M[:n, n] = dQdV
-        M[n, i] = side
-        r = np.append(Q, side * x[i] - delta)
-        try:
-            step = -np.linalg.solve(M, r)
-        except np.linalg.LinAlgError:
-            return None
-        x[:n] += step[:n]
-        V += step[n]
-        if not (lo <= V <= hi) or not np.all(np.isfinite(x)):
-            return None
-        if abs(step[n]) <= rtol * V and np.max(np.abs(Q / model.mass)) < 1e-6:
-            return float(V), x[:n].copy(), cs
-    return None
+    Vr = kernel.bordered_newton(x, float(V), arg(cs), int(i), float(side), float(model.params.delta),
+                                float(lo), float(hi), float(rtol), int(max_iter), model.kernel_data())
+    if math.isnan(Vr):
+        return None
+    return float(Vr), x[:n].copy(), cs
 
 
 def _one_sided(ev: "_Evaluator", V: float, q: np.ndarray, cs: np.ndarray, k: int, side: float,

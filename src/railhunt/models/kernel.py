@@ -216,6 +216,83 @@ def _solve_into(A, b, out):
 
 
 @njit
+def _newton1(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data, x, dQ, alpha, beta, Ft, Fc):
+    """Damped Newton on Q(q, 0; V) = 0 at one speed (:func:`newton_many`); writes ``x ... Fc``, returns (res, done)."""
+    inv_mass = data[16]
+    iy = data[11]
+    n = q.shape[0]
+    ns = 2 * n
+    nw = iy.shape[0]
+    Y = np.empty(data[0].shape[1])
+    s = np.zeros(ns)
+    dummy = np.empty(n)
+    Q = np.empty(n)
+    xt = np.empty(ns)
+    Qt = np.empty(n)
+    dQt = np.empty((n, ns))
+    at, bt, ft = np.empty(nw), np.empty(nw), np.empty(nw)
+    fct = np.empty((nw, 2))
+    Jq = np.empty((n, n))
+    step = np.empty(n)
+    # run-time booleans: literal True/False would type (and compile) forces1 once more
+    off = n < 0
+    on = not off
+    x[:] = 0.0
+    x[:n] = q
+    forces1(x, V, s, off, cs, use_cs, data, on, off, Y, Q, dQ, alpha, beta, Ft, Fc, dummy)
+    res = _residual(Q, inv_mass)
+    done = res < tol
+    given_up = False
+    if y_bound >= 0 and not done:
+        given_up = _far_out(x, iy, cs, use_cs, y_bound)
+    it = 0
+    while it < max_iter and not done and not given_up:
+        it += 1
+        for a_ in range(n):
+            for b_ in range(n):
+                Jq[a_, b_] = dQ[a_, b_]
+        if not (np.isfinite(Q).all() and _solve_into(Jq, Q, step)):  # singular or not finite
+            break
+        for a_ in range(n):
+            step[a_] = -step[a_]
+        t = 1.0
+        for ls in range(line_search + 1):
+            last = ls == line_search
+            if last:  # no halving helped: take the full (semi-smooth) Newton step
+                t = 1.0
+            xt[:] = x
+            for a_ in range(n):
+                xt[a_] += t * step[a_]
+            forces1(xt, V, s, off, cs, use_cs, data, on, off, Y, Qt, dQt, at, bt, ft, fct, dummy)
+            rt = _residual(Qt, inv_mass)
+            better = rt < res or rt < tol or last
+            if y_bound >= 0 and _far_out(xt, iy, cs, use_cs, y_bound):
+                given_up = True
+                better = True
+            conv = rt < tol
+            if not conv:  # the step has shrunk to rounding level with a residual nearly there
+                big = 0.0
+                top = 0.0
+                for a_ in range(n):
+                    big = max(big, abs(t * step[a_]))
+                    top = max(top, abs(xt[a_]))
+                conv = big <= 1e-15 * (1.0 + top) and rt < 1e3 * tol
+            if better:
+                x[:] = xt
+                Q[:] = Qt
+                dQ[:, :] = dQt
+                alpha[:] = at
+                beta[:] = bt
+                Ft[:] = ft
+                Fc[:, :] = fct
+                res = rt
+                done = conv
+                break
+            t *= 0.5
+    return res, done
+
+
+@njit
 def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
                 x_out, res_out, done_out, dQ_out, alpha, beta, Ft, Fc):
     """Damped Newton on Q(q, 0; V) = 0 at each speed (what ``equilibrium._newton`` documents).
@@ -227,86 +304,88 @@ def newton_many(V, q, cs, use_cs, y_bound, max_iter, line_search, tol, data,
     ``y_bound >= 0`` [m] (negative: none) a speed whose iterate puts a wheelset
     (one whose flange ``cs`` holds open, if held) further out than that is
     given up. A singular or non-finite Newton matrix, or non-finite forces,
-    end that speed's run (not converged).
-    Outputs are written into ``x_out ... Fc`` (first axis: speed).
+    end that speed's run (not converged). Outputs are written into ``x_out ...
+    Fc`` (first axis: speed); ``cs`` may be a single stand-in row when not held.
     """
-    inv_mass = data[16]
-    iy = data[11]
-    n = q.shape[1]
-    ns = 2 * n
-    nw = iy.shape[0]
-    Y = np.empty(data[0].shape[1])
-    s = np.zeros(ns)
-    dummy = np.empty(n)
-    xt = np.empty(ns)
-    Qt = np.empty(n)
-    dQt = np.empty((n, ns))
-    at, bt, ft = np.empty(nw), np.empty(nw), np.empty(nw)
-    fct = np.empty((nw, 2))
-    Jq = np.empty((n, n))
-    step = np.empty(n)
-    # run-time booleans: literal True/False would type (and compile) forces1 once more
-    off = V.shape[0] < 0
-    on = not off
+    lc = cs.shape[0] - 1
     for i in range(V.shape[0]):
-        x = x_out[i]
-        Q = np.empty(n)
-        dQ = dQ_out[i]
-        x[:] = 0.0
-        x[:n] = q[i]
-        csi = cs[min(i, cs.shape[0] - 1)]  # (a single stand-in when not held)
-        forces1(x, V[i], s, off, csi, use_cs, data, on, off, Y, Q, dQ, alpha[i], beta[i], Ft[i], Fc[i], dummy)
-        res = _residual(Q, inv_mass)
-        done = res < tol
-        given_up = False
-        if y_bound >= 0 and not done:
-            given_up = _far_out(x, iy, csi, use_cs, y_bound)
-        it = 0
-        while it < max_iter and not done and not given_up:
-            it += 1
-            for a_ in range(n):
-                for b_ in range(n):
-                    Jq[a_, b_] = dQ[a_, b_]
-            if not (np.isfinite(Q).all() and _solve_into(Jq, Q, step)):  # singular or not finite
+        res_out[i], done_out[i] = _newton1(V[i], q[i], cs[min(i, lc)], use_cs, y_bound, max_iter, line_search,
+                                           tol, data, x_out[i], dQ_out[i], alpha[i], beta[i], Ft[i], Fc[i])
+
+
+@njit
+def _contact_set1(q, iy, delta, out):
+    """Flange contact set of coordinates q: +-1 where wheelset k is past the clearance on that side, else 0."""
+    for k in range(iy.shape[0]):
+        y = q[iy[k]]
+        out[k] = (1.0 if y > 0 else -1.0) if abs(y) > delta else 0.0
+
+
+@njit
+def solve_many(V, q, cs0, use_cs0, rounds, round_iter, final_iter, y_bound, line_search, tol, data,
+               x_out, res_out, done_out, dQ_out, alpha, beta, Ft, Fc):
+    """Equilibria with the active-set loop over the flanges, each speed on its own (what ``equilibrium._solve`` documents).
+
+    Per speed: hold a contact set (``cs0``, or that of ``q``) and run
+    :func:`_newton1` (``round_iter`` steps, wheelsets held open given up past
+    ``y_bound``); settled when converged with the contact set of its own
+    solution. A changed set is taken for the next round, restarting from ``q``;
+    a set seen before means the sets cycle (not converged). After ``rounds``
+    unsettled rounds, a last Newton run of ``final_iter`` steps on the
+    piecewise problem itself (contact following the state).
+    """
+    iy = data[11]
+    delta = data[18]
+    nw = iy.shape[0]
+    n = q.shape[1]
+    on = n > 0   # run-time booleans (literals would type _newton1 once more)
+    off = not on
+    cs = np.empty(nw)
+    new = np.empty(nw)
+    seen = np.empty((rounds + 1, nw))
+    start = np.empty(n)
+    for i in range(V.shape[0]):
+        if use_cs0:
+            cs[:] = cs0[i]
+        else:
+            _contact_set1(q[i], iy, delta, cs)
+        seen[0] = cs
+        nseen = 1
+        start[:] = q[i]
+        settled = False
+        cycling = False
+        res, done = np.inf, False
+        for _ in range(rounds):
+            res, done = _newton1(V[i], start, cs, on, y_bound, round_iter, line_search, tol, data,
+                                 x_out[i], dQ_out[i], alpha[i], beta[i], Ft[i], Fc[i])
+            _contact_set1(x_out[i], iy, delta, new)
+            changed = False
+            for k in range(nw):
+                if new[k] != cs[k]:
+                    changed = True
+            settled = done and not changed
+            if changed:
+                for j in range(nseen):  # back to a set it had: the sets cycle, no consistent one
+                    same = True
+                    for k in range(nw):
+                        if seen[j, k] != new[k]:
+                            same = False
+                    if same:
+                        cycling = True
+                seen[nseen] = new
+                nseen += 1
+                cs[:] = new
+                start[:] = q[i]      # (a solution on the wrong piece of Eq. 23 is no better a start)
+            else:
+                start[:] = x_out[i][:n]
+            if settled or cycling:
                 break
-            for a_ in range(n):
-                step[a_] = -step[a_]
-            t = 1.0
-            for ls in range(line_search + 1):
-                last = ls == line_search
-                if last:  # no halving helped: take the full (semi-smooth) Newton step
-                    t = 1.0
-                xt[:] = x
-                for a_ in range(n):
-                    xt[a_] += t * step[a_]
-                forces1(xt, V[i], s, off, csi, use_cs, data, on, off, Y, Qt, dQt, at, bt, ft, fct, dummy)
-                rt = _residual(Qt, inv_mass)
-                better = rt < res or rt < tol or last
-                if y_bound >= 0 and _far_out(xt, iy, csi, use_cs, y_bound):
-                    given_up = True
-                    better = True
-                conv = rt < tol
-                if not conv:  # the step has shrunk to rounding level with a residual nearly there
-                    big = 0.0
-                    top = 0.0
-                    for a_ in range(n):
-                        big = max(big, abs(t * step[a_]))
-                        top = max(top, abs(xt[a_]))
-                    conv = big <= 1e-15 * (1.0 + top) and rt < 1e3 * tol
-                if better:
-                    x[:] = xt
-                    Q[:] = Qt
-                    dQ[:, :] = dQt
-                    alpha[i][:] = at
-                    beta[i][:] = bt
-                    Ft[i][:] = ft
-                    Fc[i][:, :] = fct
-                    res = rt
-                    done = conv
-                    break
-                t *= 0.5
+        if not settled and not cycling:  # rounds used up: the piecewise problem itself
+            start[:] = x_out[i][:n]
+            res, done = _newton1(V[i], start, cs, off, -1.0, final_iter, line_search, tol, data,
+                                 x_out[i], dQ_out[i], alpha[i], beta[i], Ft[i], Fc[i])
         res_out[i] = res
-        done_out[i] = done
+        done_out[i] = done and not cycling
 
 
 @njit
@@ -346,7 +425,7 @@ def warm_up() -> None:
     """
     from .. import contact, creep
     from ..api import build_model
-    from ..equilibrium import equilibria
+    from ..equilibrium import _solve, equilibria
     from ..simulate import FastRHS
 
     m = build_model("8dof", "curve", "heuristic")
@@ -354,9 +433,60 @@ def warm_up() -> None:
     m.evaluate(x, np.array([10.0, 20.0]), details=True, speed_derivative=True,
                contact_set=np.zeros(len(m.iy)), track_input=np.zeros((2, len(m.iy), 2)))
     equilibria(m, [10.0, 20.0])
+    _solve(m, np.array([10.0]), np.zeros((1, m.n_dof)))
     f = FastRHS(m, 10.0)
     f(0.0, x[0])
     f.jac(0.0, x[0])
+    bordered_newton(np.zeros(m.n_states), 10.0, np.zeros(len(m.iy)), int(m.iy[0]), 1.0, m.params.delta,
+                    1.0, 100.0, 1e-7, 2, m.kernel_data())
     creep.saturation(np.array([0.5]))
     creep.beta_and_gradient(np.ones(4), np.eye(4), 1.0)
     contact.flange_force(m.params, np.zeros(2))
+
+
+@njit
+def bordered_newton(x, V, cs, i, side, delta, lo, hi, rtol, max_iter, data):
+    """Newton's method on ``Q(q, V) = 0, side * y_i = delta`` for ``(q, V)``, the flange contact set ``cs`` held.
+
+    The speed where wheelset coordinate ``i`` reaches its flange (see
+    ``stability._flange_root``). ``x`` ``(2n,)`` is the start (rates zero) and
+    is overwritten with the root; ``dQ/dV`` is exact (:func:`forces1`).
+    Converged when the speed step is below ``rtol V`` and ``max|Q/m| < 1e-6``
+    [m/s^2]. Returns the root speed [m/s], or NaN where Newton fails (a
+    singular matrix, a non-finite iterate, or a speed outside ``[lo, hi]``).
+    """
+    inv_mass = data[16]
+    n = inv_mass.shape[0]
+    nw = data[11].shape[0]
+    on = n > 0   # run-time booleans (literals would type forces1 once more)
+    off = not on
+    Y = np.empty(data[0].shape[1])
+    Q = np.empty(n)
+    dQ = np.empty((n, 2 * n))
+    dQdV = np.empty(n)
+    w = np.empty((3, nw))
+    Fc = np.empty((nw, 2))
+    M = np.empty((n + 1, n + 1))
+    r = np.empty(n + 1)
+    step = np.empty(n + 1)
+    for _ in range(max_iter):
+        forces1(x, V, x, off, cs, on, data, on, on, Y, Q, dQ, w[0], w[1], w[2], Fc, dQdV)
+        for a_ in range(n):
+            for b_ in range(n):
+                M[a_, b_] = dQ[a_, b_]
+            M[a_, n] = dQdV[a_]
+            M[n, a_] = 0.0
+            r[a_] = Q[a_]
+        M[n, n] = 0.0
+        M[n, i] = side
+        r[n] = side * x[i] - delta
+        if not (np.isfinite(r).all() and _solve_into(M, r, step)):
+            return np.nan
+        for a_ in range(n):
+            x[a_] -= step[a_]
+        V -= step[n]
+        if not (lo <= V <= hi) or not np.isfinite(x).all():
+            return np.nan
+        if abs(step[n]) <= rtol * V and _residual(Q, inv_mass) < 1e-6:
+            return V
+    return np.nan
