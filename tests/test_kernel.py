@@ -98,6 +98,17 @@ def test_fast_rhs_rejects_a_state_of_the_wrong_length():
         FastRHS(m, 40.0)(0.0, np.zeros(m.n_states - 2))
 
 
+def test_active_set_rounds_none_is_the_piecewise_newton():
+    """With no active-set rounds the solve is the Newton run on the piecewise problem itself, from q."""
+    from railhunt.equilibrium import _newton, _solve
+    m = rh.build_model("8dof", "curve", "heuristic", R=400.0, phi_se=0.0)
+    V = np.array([40.0, 90.0, 130.0])
+    q = np.zeros((3, m.n_dof))
+    a, b = _solve(m, V, q, rounds=0, max_iter=40), _newton(m, V, q, max_iter=40)
+    for u, v in zip(a[:4], b[:4]):
+        assert np.array_equal(u, v)
+
+
 def test_warm_up_runs():
     kernel.warm_up()
 

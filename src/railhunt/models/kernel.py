@@ -381,7 +381,8 @@ def solve_many(V, q, cs0, use_cs0, rounds, round_iter, final_iter, y_bound, line
             if settled or cycling:
                 break
         if not settled and not cycling:  # rounds used up: the piecewise problem itself
-            start[:] = x_out[i][:n]
+            if rounds > 0:  # (from where the rounds left it; with none, from q)
+                start[:] = x_out[i][:n]
             res, done = _newton1(V[i], start, cs, off, -1.0, final_iter, line_search, tol, data,
                                  x_out[i], dQ_out[i], alpha[i], beta[i], Ft[i], Fc[i])
         res_out[i] = res
