@@ -87,9 +87,15 @@ class _Locator(caching._CacheLocator):
         return None
 
 
-_impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
-if _Locator not in _impl._locator_classes:
-    _impl._locator_classes.insert(0, _Locator)
+# (numba's locator list is not public API: should a numba release move it, its own locators are used,
+# whose stamp covers only each function's file)
+_impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
+if _impl is not None and isinstance(getattr(_impl, "_locator_classes", None), list):
+    if _Locator not in _impl._locator_classes:
+        _impl._locator_classes.insert(0, _Locator)
+else:  # pragma: no cover - depends on the numba release
+    warnings.warn("railhunt: this numba release has no cache locator list; an edit of creep.py or contact.py "
+                  "may then need the cache cleared (__pycache__/numba)", RuntimeWarning, stacklevel=1)
 
 
 def njit(fn):
