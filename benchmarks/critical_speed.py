@@ -107,7 +107,7 @@ def main():
     print(f"critical speed over {VMIN:g}-{VMAX:g} m/s, preset lee-cheng-2005; median and fastest of "
           f"{args.repeat} runs; load average {os.getloadavg()[0]:.2f}")
     head = (f"{'model':8} {'track':8} {'creep':9} {'Vcr km/h':>9} {'fast ms':>8} {'min ms':>7} {'eig ms':>7} "
-            f"{'#eig':>5} {'naive ms':>9} {'naive Vcr':>9} {'ratio':>6}")
+            f"{'/eig':>5} {'#eig':>5} {'naive ms':>9} {'naive Vcr':>9} {'ratio':>6}")
     print(head)
     print("-" * len(head))
     for name in ("wheelset", "6dof", "8dof"):
@@ -124,11 +124,12 @@ def main():
                 vcr = "-" if res.critical_speed is None else f"{res.critical_speed * 3.6:.2f}"
                 vnv = "-" if v_naive is None else f"{v_naive * 3.6:.2f}"
                 print(f"{name:8} {track:8} {creep:9} {vcr:>9} {t_fast * 1e3:8.2f} {t_min * 1e3:7.2f} "
-                      f"{n_eig * t_eig1 * 1e3:7.2f} "
+                      f"{n_eig * t_eig1 * 1e3:7.2f} {t_fast / (n_eig * t_eig1):5.1f} "
                       f"{n_eig:5d} {t_naive * 1e3:9.0f} {vnv:>9} {t_naive / t_fast:6.0f}x")
     print("\nfast ms: median wall time of railhunt.critical_speed (min ms: the fastest run; this machine's")
     print("speed varies by up to 2x from minute to minute, so compare runs made together); eig ms: time of")
-    print("its eigenvalue calls alone (number of eigenvalue problems x median time of one);")
+    print("its eigenvalue calls alone (number of eigenvalue problems x median time of one); /eig: fast ms over")
+    print("eig ms, which moves less with the machine's speed than either;")
     print("naive: fsolve without Jacobian + finite-difference Jacobian + 0.5 m/s scan + bisection.")
 
 
