@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize
 
+from ._compiled import arg
 from .errors import NoEquilibriumError
 from .models import kernel
-from ._compiled import arg
 from .models.base import TruckModel, check_speed
 
 #: Step halvings tried before a full Newton step is taken regardless.

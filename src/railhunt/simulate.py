@@ -103,7 +103,6 @@ class FastRHS:
             check_speed(speed)
         self.speed = speed
         self.track_input = track_input
-        self.n, self.nw = model.n_dof, len(model.iy)
         self._data = model.kernel_data()
         self._no_shift = np.zeros(model.n_states)
         self._no_jac = np.zeros((1, 1))

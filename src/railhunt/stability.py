@@ -658,8 +658,7 @@ def critical_speed(model: TruckModel, vmin: float = 1.0, vmax: float = 150.0,
             continue
         sa, sb = float(grid_sigma[i]), float(grid_sigma[i + 1])
         segments = [(Va, Vb, sa, sb)]
-        changed = (np.flatnonzero(ea.flange_contact != eb.flange_contact).tolist()
-                   if ea.flange_contact.tobytes() != eb.flange_contact.tobytes() else [])
+        changed = np.flatnonzero(ea.flange_contact != eb.flange_contact).tolist()
         if changed:
             # a flange comes into (or out of) contact between two samples
             cuts = []

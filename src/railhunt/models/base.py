@@ -74,11 +74,6 @@ class Element:
     source: str
 
 
-def _zeros(shape):
-    """A zero array standing in for an absent input (indexed per batch item by the kernel only if used)."""
-    return np.zeros(shape)
-
-
 def check_speed(V):
     """Validate forward speeds: finite and > 0 [m/s] (creepages divide by V)."""
     arr = np.asarray(V, dtype=float)
@@ -256,15 +251,13 @@ class TruckModel:
                 out[k * rows_per:(k + 1) * rows_per, self.widx[k]] = M
             return out
 
-        self._LB = (scatter(self._B0, 2), scatter(self._B1, 2))
-        self._LG = (scatter(self._G0, 4), scatter(self._G1, 4))
-        self._cB = np.tile(self._c, nw)
-        self._cG = np.tile(self._g, nw)
+        LB = (scatter(self._B0, 2), scatter(self._B1, 2))
+        LG = (scatter(self._G0, 4), scatter(self._G1, 4))
         # one product x @ _K gives [A0 x, LB0 x, LG0 x, A1 x, A2 x, LB1 x, LG1 x]: the linear part of Q
         # and every creep force at any speed (A(V) = A0 + V A1 + V^2 A2, L(V) = L0 + L1/V)
         A0, A1, A2 = self._A
-        self._K = np.vstack([A0, self._LB[0], self._LG[0], A1, A2, self._LB[1], self._LG[1]]).T.copy()
-        self._cz = np.concatenate([self._cB, self._cG])
+        self._K = np.vstack([A0, LB[0], LG[0], A1, A2, LB[1], LG[1]]).T.copy()
+        self._cz = np.concatenate([np.tile(self._c, nw), np.tile(self._g, nw)])
         # the same, in the layout of the compiled kernel that evaluates them (models/kernel.py)
         opt = self.options
         c = np.ascontiguousarray
@@ -354,17 +347,17 @@ class TruckModel:
         if track_input is not None:
             sf, use_s = arg(self.track_shift(track_input, S).reshape(N, ns)), True
         else:
-            sf, use_s = _zeros((1, ns)), False
+            sf, use_s = np.zeros((1, ns)), False
         if contact_set is not None:
             csf = arg(contact_set, S + (nw,)).reshape(N, nw)
         else:
-            csf = _zeros((1, nw))
+            csf = np.zeros((1, nw))
         dV = bool(details and speed_derivative)
         Q = np.empty((N, n))
-        dQ = np.empty((N, n, ns)) if jacobian else _zeros((1, n, ns))
+        dQ = np.empty((N, n, ns)) if jacobian else np.zeros((1, n, ns))
         alpha, beta, Ft = np.empty((N, nw)), np.empty((N, nw)), np.empty((N, nw))
         Fc = np.empty((N, nw, 2))
-        dQdV = np.empty((N, n)) if dV else _zeros((1, n))
+        dQdV = np.empty((N, n)) if dV else np.zeros((1, n))
         kernel.forces_many(xf, Vf, sf, use_s, csf, contact_set is not None, self._kdata, bool(jacobian), dV,
                            Q, dQ, alpha, beta, Ft, Fc, dQdV)
         Q = Q.reshape(S + (n,))
